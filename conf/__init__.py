@@ -1,0 +1,2 @@
+# Makes conf/ importable as mvsim.conf, so Hydra finds it as pkg://mvsim.conf
+# from an editable or a plain install, whatever the working directory.

@@ -1,0 +1,122 @@
+"""Gripper and object outlines as plain polygons (gripper frame -> world).
+
+The gripper frame has its origin at the gripper centre and its x axis along
+the gripper axis, pointing from the jaws' base to the tips. The jaw on +y is
+``jaw_left``, the one on -y ``jaw_right``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from mvsim.config import GripperConfig, ObjectConfig, SceneConfig
+from mvsim.scene import Scene, Shape
+
+
+def rectangle(x0: float, x1: float, y0: float, y1: float) -> np.ndarray:
+    """Counter-clockwise corners (4, 2) of an axis-aligned box."""
+    return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=float)
+
+
+def to_world(local: np.ndarray, x: float, y: float, angle: float) -> np.ndarray:
+    """Rotate by ``angle`` (rad) and translate to (x, y), m."""
+    c, s = np.cos(angle), np.sin(angle)
+    p = np.asarray(local, dtype=float)
+    return np.stack([x + c * p[:, 0] - s * p[:, 1], y + s * p[:, 0] + c * p[:, 1]], axis=1)
+
+
+@dataclass(frozen=True)
+class GripperPose:
+    """Actuator state: stage (x, y, angle) in m, m, rad; jaw gap and plunger stroke in m."""
+
+    x: float
+    y: float
+    angle: float
+    jaw_gap: float
+    plunger: float
+
+
+def gripper_local_parts(g: GripperConfig, jaw_gap: float, plunger: float) -> dict[str, np.ndarray]:
+    """Gripper parts in the gripper frame, m: jaw arms, tips and plunger.
+
+    ``jaw_gap`` is the distance from each jaw's inner face to the axis.
+    """
+    t0, t1 = g.reach - g.tip_length / 2.0, g.reach + g.tip_length / 2.0
+    a0 = t0 - g.jaw_length
+    y_in, y_out = jaw_gap, jaw_gap + g.jaw_width
+    front = g.reach - g.plunger_setback + plunger
+    return {
+        "jaw_left": rectangle(a0, t0, y_in, y_out),
+        "tip_left": rectangle(t0, t1, y_in, y_out),
+        "jaw_right": rectangle(a0, t0, -y_out, -y_in),
+        "tip_right": rectangle(t0, t1, -y_out, -y_in),
+        "plunger": rectangle(front - g.plunger_length, front, -g.plunger_width / 2.0, g.plunger_width / 2.0),
+    }
+
+
+def gripper_shapes(g: GripperConfig, pose: GripperPose, scene: SceneConfig) -> list[Shape]:
+    """World polygons of the gripper at ``pose``: the plunger, then each jaw with its tip.
+
+    A jaw and its tip are drawn as one bar so that no anti-aliased seam
+    shows where they meet.
+    """
+    parts = gripper_local_parts(g, pose.jaw_gap, pose.plunger)
+    shapes = [Shape("plunger", to_world(parts["plunger"], pose.x, pose.y, pose.angle), scene.plunger)]
+    for side in ("left", "right"):
+        arm, tip = parts[f"jaw_{side}"], parts[f"tip_{side}"]
+        bar = rectangle(arm[:, 0].min(), tip[:, 0].max(), tip[:, 1].min(), tip[:, 1].max())
+        shapes.append(Shape(f"jaw_{side}", to_world(bar, pose.x, pose.y, pose.angle), scene.gripper))
+    return shapes
+
+
+def tips_centre(g: GripperConfig, pose: GripperPose) -> np.ndarray:
+    """World (x, y) of the tips' centre, m."""
+    return to_world(np.array([[g.reach, 0.0]]), pose.x, pose.y, pose.angle)[0]
+
+
+def outline(center: tuple[float, float], angle: float, radii: np.ndarray, vertices: int) -> np.ndarray:
+    """Closed outline (vertices, 2), m, through radii (K,) at K equally spaced angles.
+
+    The radius between the elements is the trigonometric (band-limited)
+    interpolation of the element radii, so a squeezed object flattens smoothly.
+    """
+    radii = np.asarray(radii, dtype=float)
+    k = radii.size
+    spectrum = np.fft.rfft(radii)
+    phi = np.arange(vertices) * (2.0 * np.pi / vertices)
+    harmonics = np.arange(spectrum.size)
+    weights = np.full(spectrum.size, 2.0)
+    weights[0] = 1.0
+    if k % 2 == 0:
+        weights[-1] = 1.0
+    t = phi * k / (2.0 * np.pi)  # element index units
+    r = (weights[None, :] * (spectrum[None, :] * np.exp(2j * np.pi * harmonics[None, :] * t[:, None] / k)).real).sum(axis=1) / k
+    a = phi + angle
+    return np.stack([center[0] + r * np.cos(a), center[1] + r * np.sin(a)], axis=1)
+
+
+def initial_scene(gripper: GripperConfig, obj: ObjectConfig, scene: SceneConfig, pose: GripperPose | None = None) -> Scene:
+    """The undeformed object and the gripper at ``pose`` (default: the configured start)."""
+    if pose is None:
+        pose = GripperPose(gripper.position[0], gripper.position[1], gripper.angle, gripper.jaw_gap, gripper.plunger_position)
+    ring = outline((obj.position[0], obj.position[1]), 0.0, np.full(obj.elements, obj.diameter / 2.0), scene.outline_vertices)
+    return Scene(tuple([Shape("object", ring, scene.object)] + gripper_shapes(gripper, pose, scene)))
+
+
+def aligned_pose(gripper: GripperConfig, obj: ObjectConfig) -> GripperPose:
+    """The pose after gripper position control: tips' centre on the object centre."""
+    c, s = np.cos(gripper.angle), np.sin(gripper.angle)
+    return GripperPose(
+        obj.position[0] - c * gripper.reach,
+        obj.position[1] - s * gripper.reach,
+        gripper.angle,
+        gripper.jaw_gap,
+        gripper.plunger_position,
+    )
+
+
+def plane_z(gripper: GripperConfig) -> float:
+    """Height of the imaged plane, the gripper's top face, m."""
+    return gripper.position[2] + gripper.thickness / 2.0

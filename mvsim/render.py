@@ -1,0 +1,171 @@
+"""Image generation: a scene of plain polygons -> the camera's mono8 frame.
+
+Edges are anti-aliased by coverage: a pixel whose centre lies a signed
+distance d (px, negative inside) from a shape's outline is covered by
+clip(0.5 - d, 0, 1), which is the exact pixel area for a straight edge along
+a pixel axis, so sub-pixel positions show in the intensities. Interiors are
+filled by OpenCV; only a thin band along each outline is evaluated in numpy.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from mvsim.camera import Camera
+from mvsim.scene import Scene
+
+_SHIFT = 8  # fractional bits OpenCV uses for vertex coordinates
+_SCALE = float(1 << _SHIFT)
+
+
+def _band_signed_distance(px: np.ndarray, seg: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """Signed distance (P,) of points (P, 2) to a closed polygon (E, 2); < 0 inside.
+
+    ``seg`` (P,) names a segment drawn through each point; the nearest segment
+    is searched among it and its neighbours.
+    """
+    e = poly.shape[0]
+    ax, ay = poly[:, 0], poly[:, 1]
+    ex, ey = np.roll(ax, -1) - ax, np.roll(ay, -1) - ay
+    len2 = np.maximum(ex * ex + ey * ey, 1e-24)
+    orient = 1.0 if float(np.dot(ax, np.roll(ay, -1)) - np.dot(np.roll(ax, -1), ay)) > 0 else -1.0
+    reach = 1 if len2.min() >= 9.0 else 2  # the 3 px band spans at most this many neighbours
+    cand = (seg[:, None] + np.arange(-reach, reach + 1)[None, :]) % e
+    x, y = px[:, 0:1], px[:, 1:2]
+    dx, dy = x - ax[cand], y - ay[cand]
+    cx, cy = ex[cand], ey[cand]
+    t = np.clip((dx * cx + dy * cy) / len2[cand], 0.0, 1.0)
+    qx, qy = dx - t * cx, dy - t * cy
+    d2 = qx * qx + qy * qy
+    best = d2.argmin(axis=1)
+    rows = np.arange(px.shape[0])
+    k = cand[rows, best]
+    tk = t[rows, best]
+    dist = np.sqrt(d2[rows, best])
+    # Outer side of segment k's line (> 0 outside), in px.
+    side = orient * (dx[rows, best] * ey[k] - dy[rows, best] * ex[k])
+    at_vertex = (tk <= 0.0) | (tk >= 1.0)
+    if np.any(at_vertex):
+        # Near a vertex the sign comes from whichever adjacent edge's line is farther.
+        v = np.where(tk <= 0.0, k, (k + 1) % e)[at_vertex]
+        p, n = (v - 1) % e, v
+        xv, yv = px[at_vertex, 0], px[at_vertex, 1]
+        s_prev = orient * ((xv - ax[p]) * ey[p] - (yv - ay[p]) * ex[p]) / np.sqrt(len2[p])
+        s_next = orient * ((xv - ax[n]) * ey[n] - (yv - ay[n]) * ex[n]) / np.sqrt(len2[n])
+        side[at_vertex] = np.where(np.abs(s_prev) > np.abs(s_next), s_prev, s_next)
+    return np.where(side > 0, dist, -dist)
+
+
+class Renderer:
+    """Draws scenes for one image size, with seeded noise and blur.
+
+    Parameters
+    ----------
+    resolution : tuple of int
+        (w, h), px.
+    background : int
+        Grey level of the empty view.
+    noise_std : float
+        Standard deviation of additive Gaussian noise, grey levels.
+    blur_sigma : float
+        Gaussian blur, px (0 = none).
+    rng : numpy.random.Generator
+        The renderer's own noise source.
+    """
+
+    def __init__(self, resolution: tuple[int, int], background: int, noise_std: float, blur_sigma: float, rng: np.random.Generator):
+        w, h = resolution
+        self.resolution = (int(w), int(h))
+        self.noise_std = float(noise_std)
+        self.blur_sigma = float(blur_sigma)
+        self._rng = rng
+        self._grey = float(background)
+        self._blank = np.full((h, w), int(background), dtype=np.uint8)
+        # Float canvas kept at the background between frames: only the boxes a
+        # frame drew into are converted and then restored.
+        self._canvas = np.full((h, w), self._grey, dtype=np.float32)
+        self._labels = np.zeros((h, w), dtype=np.uint16)  # scratch, all zero between draws
+
+    def render(self, scene: Scene, camera: Camera) -> np.ndarray:
+        """The mono8 frame (h, w) of ``scene`` as ``camera`` sees it."""
+        if camera.resolution != self.resolution:
+            raise ValueError(f"renderer is {self.resolution} px, camera is {camera.resolution} px")
+        canvas = self._canvas
+        w, h = self.resolution
+        boxes = []
+        for shape in scene.shapes:
+            box = self._draw(canvas, camera.project(shape.polygon), float(shape.grey))
+            if box is not None:
+                boxes.append(box)
+        if self.blur_sigma > 0 and boxes:
+            pad = int(np.ceil(4 * self.blur_sigma)) + 1
+            x0 = max(min(b[0] for b in boxes) - pad, 0)
+            y0 = max(min(b[1] for b in boxes) - pad, 0)
+            x1 = min(max(b[2] for b in boxes) + pad, w)
+            y1 = min(max(b[3] for b in boxes) + pad, h)
+            roi = canvas[y0:y1, x0:x1]
+            roi[...] = cv2.GaussianBlur(roi, (0, 0), self.blur_sigma, borderType=cv2.BORDER_REPLICATE)
+            boxes = [(x0, y0, x1, y1)]
+        if self.noise_std > 0:
+            noisy = canvas + self._rng.standard_normal(canvas.shape, dtype=np.float32) * np.float32(self.noise_std)
+            frame = _to_mono8(noisy)
+        else:
+            frame = self._blank.copy()
+            for x0, y0, x1, y1 in boxes:
+                frame[y0:y1, x0:x1] = _to_mono8(canvas[y0:y1, x0:x1])
+        for x0, y0, x1, y1 in boxes:
+            canvas[y0:y1, x0:x1] = self._grey
+        return frame
+
+    def _draw(self, img: np.ndarray, uv: np.ndarray, grey: float):
+        """Composite one polygon (vertices in px) onto ``img``; returns its pixel box."""
+        h, w = img.shape
+        x0 = max(int(np.floor(uv[:, 0].min())) - 2, 0)
+        y0 = max(int(np.floor(uv[:, 1].min())) - 2, 0)
+        x1 = min(int(np.ceil(uv[:, 0].max())) + 3, w)
+        y1 = min(int(np.ceil(uv[:, 1].max())) + 3, h)
+        if x0 >= x1 or y0 >= y1:
+            return None
+        if _is_pixel_aligned_box(uv):
+            # Separable exact pixel-area coverage of a box aligned with the pixel grid.
+            cx = _interval_cover(np.arange(x0, x1), uv[:, 0].min(), uv[:, 0].max())
+            cy = _interval_cover(np.arange(y0, y1), uv[:, 1].min(), uv[:, 1].max())
+            roi = img[y0:y1, x0:x1]
+            roi += np.outer(cy, cx).astype(np.float32) * (np.float32(grey) - roi)
+            return (x0, y0, x1, y1)
+        pts = np.rint(uv * _SCALE).astype(np.int32)
+        labels = self._labels
+        for i in range(pts.shape[0]):
+            # Each outline segment marks the 3 px band around it with its index + 1.
+            cv2.line(labels, tuple(pts[i]), tuple(pts[(i + 1) % pts.shape[0]]), i + 1, 3, cv2.LINE_8, _SHIFT)
+        found = cv2.findNonZero(labels[y0:y1, x0:x1])
+        if found is None:
+            return None
+        found = found.reshape(-1, 2)
+        bx = found[:, 0] + x0
+        by = found[:, 1] + y0
+        seg = labels[by, bx].astype(np.int64) - 1
+        labels[by, bx] = 0
+        under = img[by, bx]
+        cv2.fillPoly(img, [pts], grey, cv2.LINE_8, _SHIFT)
+        centres = np.stack([bx, by], axis=1).astype(float)
+        cover = np.clip(0.5 - _band_signed_distance(centres, seg, uv), 0.0, 1.0).astype(np.float32)
+        img[by, bx] = under + cover * (np.float32(grey) - under)
+        return (x0, y0, x1, y1)
+
+
+def _to_mono8(values: np.ndarray) -> np.ndarray:
+    return np.clip(np.rint(values), 0, 255).astype(np.uint8)
+
+
+def _is_pixel_aligned_box(uv: np.ndarray) -> bool:
+    if uv.shape[0] != 4:
+        return False
+    d = np.roll(uv, -1, axis=0) - uv
+    return bool(np.all((np.abs(d[:, 0]) < 1e-9) | (np.abs(d[:, 1]) < 1e-9)))
+
+
+def _interval_cover(centres: np.ndarray, lo: float, hi: float) -> np.ndarray:
+    """Length of [lo, hi] inside each pixel [c - 0.5, c + 0.5], px."""
+    return np.clip(np.minimum(centres + 0.5, hi) - np.maximum(centres - 0.5, lo), 0.0, 1.0)

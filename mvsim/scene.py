@@ -1,0 +1,37 @@
+"""Plain 2D top-view geometry handed from the plant to the renderer.
+
+A scene knows nothing of the physics engine: polygons in world metres on the
+imaged plane, each with a grey level, drawn in order.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Shape:
+    """A filled polygon: ``polygon`` (N, 2) in m, ``grey`` 0-255."""
+
+    name: str
+    polygon: np.ndarray
+    grey: int
+
+
+@dataclass(frozen=True)
+class Scene:
+    """Shapes drawn back to front."""
+
+    shapes: tuple[Shape, ...]
+
+    def get(self, name: str) -> Shape:
+        for shape in self.shapes:
+            if shape.name == name:
+                return shape
+        raise KeyError(name)
+
+    def points(self) -> np.ndarray:
+        """All vertices (M, 2), m."""
+        return np.concatenate([s.polygon for s in self.shapes], axis=0)
