@@ -9,6 +9,8 @@ defaults:
   - controller/force: positional_pid
   - task: episode
   - _self_
+  # experiment files (# @package _global_) override the values above
+  - experiment: null
 
 sample_hz: 30            # Hz, control and camera sample frequency
 seed: 0

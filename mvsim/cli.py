@@ -29,8 +29,15 @@ from mvsim.validate import validate
 EXIT_CONFIG = 2
 
 # task.name -> job(config, run_dir)
+def _not_built(config: Config, run_dir: Path) -> None:
+    raise ConfigError("task.name", f"{config.task.name!r} is not built yet (available: preview)")
+
+
 TASKS: dict[str, Callable[[Config, Path], object]] = {
     "preview": preview.run,
+    "episode": _not_built,
+    "calibration": _not_built,
+    "stability": _not_built,
 }
 
 register_configs()

@@ -1,0 +1,38 @@
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from hydra import compose, initialize_config_module
+from omegaconf import OmegaConf
+
+from mvsim.cli import build_config
+
+
+@pytest.fixture
+def compose_cfg():
+    """Compose the app's config with overrides, as Hydra does for a run."""
+
+    def _compose(*overrides: str):
+        with initialize_config_module(config_module="mvsim.conf", version_base="1.3"):
+            return compose(config_name="config", overrides=list(overrides))
+
+    return _compose
+
+
+@pytest.fixture
+def config(compose_cfg):
+    """The typed, validated Config for overrides."""
+
+    def _config(*overrides: str):
+        return build_config(compose_cfg(*overrides))
+
+    return _config
+
+
+MVSIM = Path(sys.executable).with_name("mvsim")
+
+
+def run_mvsim(*args: str, cwd=None) -> subprocess.CompletedProcess:
+    """Run the installed ``mvsim`` console script in a subprocess."""
+    return subprocess.run([str(MVSIM), *args], capture_output=True, text=True, cwd=cwd, timeout=600)

@@ -1,0 +1,88 @@
+import numpy as np
+import pytest
+
+from mvsim.camera import Camera
+from mvsim.config import Config
+from mvsim.geometry import aligned_pose, initial_scene, plane_z, rectangle, to_world
+from mvsim.render import Renderer
+from mvsim.scene import Scene, Shape
+
+BG, FG = 200, 40
+
+
+def _camera(n: int = 64) -> Camera:
+    # 1 px = 1 um on the plane: focal length equal to the depth and 1 um pixels.
+    return Camera(1.0, 1e-6, (n, n), ((n - 1) / 2, (n - 1) / 2), (0.0, 0.0, 1.0), 0.0)
+
+
+def _coverage(row: np.ndarray) -> np.ndarray:
+    return (BG - row.astype(float)) / (BG - FG)
+
+
+@pytest.mark.parametrize("edge_px", np.linspace(20.0, 21.0, 11))
+def test_vertical_edge_recovered_to_a_tenth_of_a_pixel(edge_px):
+    cam = _camera()
+    x_edge = (edge_px - cam.principal_point[0]) * 1e-6
+    box = rectangle(-1e-3, x_edge, -1e-3, 1e-3)
+    img = Renderer(cam.resolution, BG, 0, 0, np.random.default_rng(0)).render(Scene((Shape("s", box, FG),)), cam)
+    # A half-plane covering pixel centres 0 .. e has total coverage e + 0.5 per row.
+    estimate = _coverage(img[32]).sum() - 0.5
+    assert abs(estimate - edge_px) < 0.1
+
+
+@pytest.mark.parametrize("edge_px", [30.13, 30.5, 30.77])
+@pytest.mark.parametrize("angle", [0.0, 0.2, -0.35])
+def test_slanted_edge_recovered_to_a_tenth_of_a_pixel(edge_px, angle):
+    # A large box whose bottom edge, rotated by `angle`, crosses the middle column at edge_px.
+    cam = _camera()
+    col = 32
+    x = (col - cam.principal_point[0]) * 1e-6
+    y = (cam.principal_point[1] - edge_px) * 1e-6
+    box = to_world(rectangle(-1e-3, 1e-3, 0.0, 2e-3), x, y, angle)
+    img = Renderer(cam.resolution, BG, 0, 0, np.random.default_rng(0)).render(Scene((Shape("s", box, FG),)), cam)
+    # The shape covers the column from the top down to the edge: coverage sums to edge + 0.5.
+    estimate = _coverage(img[:, col]).sum() - 0.5
+    assert abs(estimate - edge_px) < 0.1
+
+
+def test_noise_is_reproducible_from_the_seed():
+    cfg = Config()
+    cam = Camera.from_config(cfg.camera, plane_z(cfg.gripper))
+    scene = initial_scene(cfg.gripper, cfg.object, cfg.scene)
+
+    def frames(seed):
+        r = Renderer(cam.resolution, 220, 3.0, 0.0, np.random.default_rng(seed))
+        return [r.render(scene, cam) for _ in range(2)]
+
+    a, b, c = frames(7), frames(7), frames(8)
+    assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
+    assert not np.array_equal(a[0], a[1])
+    assert not np.array_equal(a[0], c[0])
+    residual = a[0].astype(float) - Renderer(cam.resolution, 220, 0.0, 0.0, np.random.default_rng(0)).render(scene, cam)
+    assert residual.std() == pytest.approx(3.0, rel=0.05)
+
+
+def test_blur_keeps_the_edge_position():
+    cam = _camera()
+    x_edge = (20.3 - cam.principal_point[0]) * 1e-6
+    box = rectangle(-1e-3, x_edge, -1e-3, 1e-3)
+    img = Renderer(cam.resolution, BG, 0, 1.5, np.random.default_rng(0)).render(Scene((Shape("s", box, FG),)), cam)
+    assert abs(_coverage(img[32]).sum() - 0.5 - 20.3) < 0.1
+    assert 0.05 < _coverage(img[32])[18] < 0.999  # the edge is spread over several pixels
+
+
+def test_default_scene_renders_what_the_camera_sees():
+    cfg = Config()
+    before = Camera.from_config(cfg.camera, plane_z(cfg.gripper))
+    after = before.zoomed(cfg.camera.zoom.focal_length, cfg.camera.zoom.distance)
+    r = Renderer(before.resolution, cfg.scene.background, 0, 0, np.random.default_rng(0))
+    img = r.render(initial_scene(cfg.gripper, cfg.object, cfg.scene, aligned_pose(cfg.gripper, cfg.object)), after)
+    assert img.shape == (1000, 1000) and img.dtype == np.uint8
+    u, v = np.rint(after.project(np.array(cfg.object.position[:2])[None])[0]).astype(int)
+    assert img[v, u] == cfg.scene.object
+    # The object's area in pixels matches pi r^2 at 1.12 um/px to within 0.5 %.
+    area = ((cfg.scene.background - img.astype(float)) / (cfg.scene.background - cfg.scene.object))[v - 250:v + 250, u - 250:u + 250]
+    expected = np.pi * (cfg.object.diameter / 2 / after.position_resolution) ** 2
+    assert area.clip(0, 1).sum() == pytest.approx(expected, rel=5e-3)
+    # A second render is identical: the renderer restores its canvas.
+    assert np.array_equal(img, r.render(initial_scene(cfg.gripper, cfg.object, cfg.scene, aligned_pose(cfg.gripper, cfg.object)), after))
