@@ -109,7 +109,8 @@ class AdhesionConfig:
 
     hamaker: float = 1e-19  # J
     cutoff: float = 0.4e-9  # m, contact separation where the law saturates
-    range: float = 2e-6  # m, beyond it the force is taken as zero
+    range: float = 5e-6  # m, a bond stretched past it breaks
+    variation: float = 0.1  # relative spread of the two tips' pull-off forces, drawn from the seed
 
 
 @dataclass

@@ -8,6 +8,7 @@ the gripper axis, pointing from the jaws' base to the tips. The jaw on +y is
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -76,6 +77,23 @@ def tips_centre(g: GripperConfig, pose: GripperPose) -> np.ndarray:
     return to_world(np.array([[g.reach, 0.0]]), pose.x, pose.y, pose.angle)[0]
 
 
+@lru_cache(maxsize=32)
+def _interpolation_matrix(elements: int, vertices: int) -> np.ndarray:
+    """(vertices, elements) weights of the band-limited periodic interpolation."""
+    eye = np.eye(elements)
+    spectrum = np.fft.rfft(eye, axis=0)  # (harmonics, elements)
+    weights = np.full(spectrum.shape[0], 2.0)
+    weights[0] = 1.0
+    if elements % 2 == 0:
+        weights[-1] = 1.0
+    t = np.arange(vertices) * (elements / vertices)  # element index units
+    h = np.arange(spectrum.shape[0])
+    phase = np.exp(2j * np.pi * np.outer(t, h) / elements)  # (vertices, harmonics)
+    m = ((phase * weights[None, :]) @ spectrum).real / elements
+    m.setflags(write=False)
+    return m
+
+
 def outline(center: tuple[float, float], angle: float, radii: np.ndarray, vertices: int) -> np.ndarray:
     """Closed outline (vertices, 2), m, through radii (K,) at K equally spaced angles.
 
@@ -83,18 +101,14 @@ def outline(center: tuple[float, float], angle: float, radii: np.ndarray, vertic
     interpolation of the element radii, so a squeezed object flattens smoothly.
     """
     radii = np.asarray(radii, dtype=float)
-    k = radii.size
-    spectrum = np.fft.rfft(radii)
-    phi = np.arange(vertices) * (2.0 * np.pi / vertices)
-    harmonics = np.arange(spectrum.size)
-    weights = np.full(spectrum.size, 2.0)
-    weights[0] = 1.0
-    if k % 2 == 0:
-        weights[-1] = 1.0
-    t = phi * k / (2.0 * np.pi)  # element index units
-    r = (weights[None, :] * (spectrum[None, :] * np.exp(2j * np.pi * harmonics[None, :] * t[:, None] / k)).real).sum(axis=1) / k
-    a = phi + angle
+    r = _interpolation_matrix(radii.size, vertices) @ radii
+    a = np.arange(vertices) * (2.0 * np.pi / vertices) + angle
     return np.stack([center[0] + r * np.cos(a), center[1] + r * np.sin(a)], axis=1)
+
+
+def world_scene(gripper: GripperConfig, pose: GripperPose, object_outline: np.ndarray, scene: SceneConfig) -> Scene:
+    """The object's outline (m) and the gripper at ``pose``, back to front."""
+    return Scene(tuple([Shape("object", object_outline, scene.object)] + gripper_shapes(gripper, pose, scene)))
 
 
 def initial_scene(gripper: GripperConfig, obj: ObjectConfig, scene: SceneConfig, pose: GripperPose | None = None) -> Scene:
@@ -102,7 +116,7 @@ def initial_scene(gripper: GripperConfig, obj: ObjectConfig, scene: SceneConfig,
     if pose is None:
         pose = GripperPose(gripper.position[0], gripper.position[1], gripper.angle, gripper.jaw_gap, gripper.plunger_position)
     ring = outline((obj.position[0], obj.position[1]), 0.0, np.full(obj.elements, obj.diameter / 2.0), scene.outline_vertices)
-    return Scene(tuple([Shape("object", ring, scene.object)] + gripper_shapes(gripper, pose, scene)))
+    return world_scene(gripper, pose, ring, scene)
 
 
 def aligned_pose(gripper: GripperConfig, obj: ObjectConfig) -> GripperPose:

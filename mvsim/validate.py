@@ -15,10 +15,19 @@ from mvsim.camera import Camera
 from mvsim.config import ActuatorConfig, Config, ConfigError
 from mvsim.geometry import GripperPose, aligned_pose, gripper_local_parts, plane_z, to_world
 
-# The lumped object stays linear while each side is squeezed by less than this
-# fraction of the diameter (the neighbouring elements then stay clear of the tips).
-MAX_STRAIN = 0.2
+# Share of the lumped object's linear range a reference squeeze may use; the
+# rest is margin for the force overshoot of the closed loop.
+LINEAR_MARGIN = 0.8
 MAX_SAMPLE_HZ = 1000.0
+
+
+def linear_squeeze_range(obj) -> float:
+    """Largest squeeze, m, before the elements next to the squeezed pair touch the tips.
+
+    Each element is a 360/K degree slice: a flat tip pressing on one reaches
+    its neighbours once it has moved R (1 - cos(pi / K)) in from the apex.
+    """
+    return obj.diameter * (1.0 - math.cos(math.pi / obj.elements))
 
 
 def _positive(key: str, value: float) -> None:
@@ -131,12 +140,15 @@ def validate(cfg: Config, closed_loop: bool = True) -> None:
     if abs(obj.position[2] - grip.position[2]) > grip.thickness / 2.0:
         raise ConfigError("object.position[2]", f"must be within gripper.thickness / 2 of gripper.position[2] so the jaws can reach it (got {obj.position[2]!r})")
 
+    if not 0 <= obj.adhesion.variation < 1:
+        raise ConfigError("object.adhesion.variation", f"must be in [0, 1) (got {obj.adhesion.variation!r})")
     _positive("reference_force", cfg.reference_force)
     squeeze = cfg.reference_force / obj.stiffness
-    if squeeze > MAX_STRAIN * obj.diameter:
+    linear = LINEAR_MARGIN * linear_squeeze_range(obj)
+    if squeeze > linear:
         raise ConfigError(
             "reference_force",
-            f"needs a squeeze of {squeeze:g} m, more than {MAX_STRAIN:g} x object.diameter that object.stiffness {obj.stiffness:g} N/m can give linearly",
+            f"needs a squeeze of {squeeze:g} m at object.stiffness {obj.stiffness:g} N/m, beyond the {linear:g} m the object's elements stay linear",
         )
     if grip.plunger_width >= obj.diameter - squeeze:
         raise ConfigError("gripper.plunger_width", "must be narrower than the squeezed object so it fits between the closed jaws")

@@ -81,7 +81,7 @@ BAD = [
     ("sample_hz=0", "sample_hz", "(0, 1000]"),
     ("sample_hz=1500", "sample_hz", "(0, 1000]"),
     ("reference_force=-1e-6", "reference_force", "> 0"),
-    ("reference_force=300e-6", "reference_force", "object.stiffness"),
+    ("reference_force=100e-6", "reference_force", "linear"),
     ("seed=-1", "seed", ">= 0"),
     ("scene.object=300", "scene.object", "[0, 255]"),
 ]

@@ -12,4 +12,5 @@ substrate_friction: 2.0e-6  # N
 adhesion:
   hamaker: 1.0e-19        # J
   cutoff: 0.4e-9          # m
-  range: 2.0e-6           # m
+  range: 5.0e-6           # m, a bond stretched past it breaks
+  variation: 0.1          # tip-to-tip spread of the pull-off force

@@ -1,0 +1,248 @@
+import math
+
+import numpy as np
+import pytest
+
+from mvsim.config import Config, SceneConfig
+from mvsim.geometry import aligned_pose, to_world
+from mvsim.plant import LENGTH, Command, Plant, pull_off_force, snapshot, substeps_per_period
+from mvsim.seeding import component_rng
+from mvsim.validate import linear_squeeze_range
+
+
+def aligned_config(stiffness=2.7778, diameter=500e-6, clearance=5e-6) -> Config:
+    """The default scenario with the tips already around the object, just clear of it."""
+    c = Config()
+    c.object.stiffness = stiffness
+    c.object.diameter = diameter
+    c.gripper.jaw_gap = diameter / 2 + clearance
+    pose = aligned_pose(c.gripper, c.object)
+    c.gripper.position = [pose.x, pose.y, c.gripper.position[2]]
+    return c
+
+
+def make_plant(c: Config, seed: int = 0, sample_hz: float = 30.0) -> Plant:
+    return Plant(c.gripper, c.object, sample_hz, c.physics.max_step, component_rng(seed, "plant"))
+
+
+def squeeze(plant: Plant, diameter: float, until: float, jaw_velocity: float = 0.05e-3):
+    """Close both jaws at a constant velocity until the true compression exceeds ``until`` (m)."""
+    samples = []
+    for _ in range(2000):
+        plant.step(Command(jaw=-jaw_velocity))
+        t = plant.truth()
+        samples.append(t)
+        if diameter - t.object_length > until:
+            return samples
+    raise AssertionError("the squeeze never reached the target compression")
+
+
+@pytest.mark.parametrize("stiffness,diameter", [(2.7778, 500e-6), (5.0, 500e-6), (2.7778, 400e-6), (4.0, 600e-6)])
+def test_squeeze_is_linear_with_the_configured_stiffness(stiffness, diameter):
+    c = aligned_config(stiffness, diameter)
+    samples = squeeze(make_plant(c), diameter, 0.8 * linear_squeeze_range(c.object))
+    touching = [t for t in samples if all(t.contact)]
+    comp = np.array([diameter - t.object_length for t in touching])
+    force = np.array([t.mean_force for t in touching])
+    sel = comp > 1e-6
+    assert sel.sum() >= 8
+    slope, intercept = np.polyfit(comp[sel], force[sel], 1)
+    pred = slope * comp[sel] + intercept
+    r2 = 1 - ((force[sel] - pred) ** 2).sum() / ((force[sel] - force[sel].mean()) ** 2).sum()
+    assert slope == pytest.approx(stiffness, rel=0.01)
+    assert r2 >= 0.999
+    # Both jaws feel the same squeeze, but for what the substrate friction holds.
+    left = np.array([t.force[0] for t in touching])
+    right = np.array([t.force[1] for t in touching])
+    assert np.all(np.abs(left - right) <= c.object.substrate_friction * 1.01)
+
+
+def test_force_is_zero_before_contact():
+    c = aligned_config(clearance=40e-6)
+    plant = make_plant(c)
+    samples = squeeze(plant, c.object.diameter, 5e-6)
+    before = [t for t in samples if not any(t.contact)]
+    assert len(before) >= 10
+    assert all(t.force == (0.0, 0.0) for t in before)
+    assert all(t.object_length == pytest.approx(c.object.diameter, abs=1e-9) for t in before)
+    assert any(t.mean_force > 5e-6 for t in samples)
+
+
+def test_object_stays_put_unless_pushed():
+    c = aligned_config(clearance=100e-6)
+    plant = make_plant(c)
+    start = plant.truth().object_centre
+    for _ in range(30):
+        plant.step(Command(vx=-1e-3, vy=-0.05e-3))
+    moved = plant.truth()
+    assert not any(moved.contact)
+    assert moved.object_centre == start
+
+
+def _grasp_then_open(seed: int):
+    c = aligned_config()
+    plant = make_plant(c, seed)
+    for _ in range(120):  # squeeze to ~65 uN with a P law on the true force
+        t = plant.truth()
+        plant.step(Command(jaw=-min(max(5.0 * (65e-6 - t.mean_force), -0.5e-3), 0.5e-3) if any(t.contact) else -0.5e-3))
+    held = plant.truth()
+    for _ in range(30):
+        t = plant.truth()
+        plant.step(Command(jaw=1.5e-3 if t.pose.jaw_gap < c.object.diameter / 2 + 80e-6 else 0.0))
+    return c, plant, held
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_adhesion_keeps_the_object_on_a_tip_until_the_plunger_pushes_it_off(seed):
+    c, plant, held = _grasp_then_open(seed)
+    assert held.mean_force == pytest.approx(65e-6, abs=1e-6)
+    assert held.bonded == (True, True)
+    opened = plant.truth()
+    assert opened.pose.jaw_gap > c.object.diameter / 2 + 60e-6
+    # Exactly one tip kept the object and dragged it along, off the gripper axis.
+    assert sum(opened.bonded) == 1
+    side = 0 if opened.bonded[0] else 1
+    axis_y = opened.pose.y
+    offset = opened.object_centre[1] - axis_y
+    assert (offset > 50e-6) if side == 0 else (offset < -50e-6)
+    x_before = opened.object_centre[0]
+    for _ in range(30):
+        plant.step(Command(plunger=1e-3))
+    pushed = plant.truth()
+    assert pushed.bonded == (False, False)
+    assert pushed.contact == (False, False)
+    assert pushed.object_centre[0] - x_before > 100e-6
+    for _ in range(40):
+        plant.step(Command(plunger=-2e-3))
+    retracted = plant.truth()
+    assert retracted.pose.plunger == pytest.approx(0.0, abs=1e-9)
+    assert retracted.bonded == (False, False)
+
+
+def test_without_adhesion_the_object_stays_between_the_jaws():
+    c = aligned_config()
+    c.object.adhesion.hamaker = 0.0
+    plant = make_plant(c)
+    for _ in range(90):
+        t = plant.truth()
+        plant.step(Command(jaw=-min(max(5.0 * (65e-6 - t.mean_force), -0.5e-3), 0.5e-3) if any(t.contact) else -0.5e-3))
+    for _ in range(30):
+        plant.step(Command(jaw=1.5e-3))
+    t = plant.truth()
+    assert abs(t.object_centre[1] - c.object.position[1]) < 5e-6
+
+
+def test_pull_off_force_is_the_hamaker_law():
+    c = Config()
+    a = c.object.adhesion
+    assert pull_off_force(c.object) == pytest.approx(a.hamaker * 250e-6 / (6 * a.cutoff**2))
+    assert 10e-6 < pull_off_force(c.object) < 50e-6
+
+
+def test_velocity_limits_and_lag_are_respected():
+    c = aligned_config(clearance=100e-6)
+    g = c.gripper
+    plant = make_plant(c)
+    start = plant.truth().pose
+    huge = Command(vx=1.0, vy=-1.0, jaw=-1.0, plunger=1.0)
+    plant.step(huge)
+    first = plant.truth().velocity
+    # After one period the lagged velocity has reached its saturated target.
+    assert first.vx == pytest.approx(g.stage.max_velocity, rel=5e-3)
+    assert first.vy == pytest.approx(-g.stage.max_velocity, rel=5e-3)
+    assert abs(first.jaw) <= g.jaws.max_velocity * (1 + 1e-12)
+    for _ in range(5):
+        plant.step(huge)
+        v = plant.truth().velocity
+        assert abs(v.vx) <= g.stage.max_velocity * (1 + 1e-12)
+        assert abs(v.vy) <= g.stage.max_velocity * (1 + 1e-12)
+        assert abs(v.plunger) <= g.plunger.max_velocity * (1 + 1e-12)
+    end = plant.truth()
+    elapsed = end.time
+    assert end.pose.x - start.x <= g.stage.max_velocity * elapsed
+    # The lag costs distance: less than the saturated speed over the whole time.
+    assert end.pose.x - start.x < g.stage.max_velocity * elapsed
+    assert end.pose.x - start.x > g.stage.max_velocity * (elapsed - 3 * g.stage.time_constant)
+
+
+def test_one_substep_follows_the_first_order_lag():
+    c = Config()
+    plant = Plant(c.gripper, c.object, 1000.0, 1e-3, component_rng(0, "plant"))
+    assert plant.substeps == 1
+    plant.step(Command(vx=1e-3))
+    tau = c.gripper.stage.time_constant
+    assert plant.truth().velocity.vx == pytest.approx(1e-3 * (1 - math.exp(-1e-3 / tau)))
+
+
+def test_jaws_stop_at_their_travel_limits():
+    c = Config()
+    plant = make_plant(c)
+    for _ in range(40):
+        plant.step(Command(jaw=1e-3))
+    assert plant.truth().pose.jaw_gap == pytest.approx(c.gripper.max_jaw_gap)
+
+
+def test_substeps_are_a_whole_number_per_period():
+    for hz in (1, 10, 20, 30, 40, 200, 1000):
+        n = substeps_per_period(hz, 1e-3)
+        assert n >= 1 and (1 / hz) / n <= 1e-3 + 1e-15
+    plant = make_plant(Config(), sample_hz=30.0)
+    plant.step(Command())
+    assert plant.truth().time == pytest.approx(1 / 30)
+
+
+def test_rotation_moves_the_tips_with_the_stage():
+    c = aligned_config(clearance=100e-6)
+    plant = make_plant(c)
+    for _ in range(10):
+        plant.step(Command(omega=0.1))
+    t = plant.truth()
+    assert t.pose.angle == pytest.approx(10 / 30 * 0.1, rel=0.02)
+    tips = to_world(np.array([[c.gripper.reach, 0.0]]), t.pose.x, t.pose.y, t.pose.angle)[0]
+    assert t.tips_centre == pytest.approx(tuple(tips), abs=1e-12)
+    scene = snapshot(plant, SceneConfig())
+    jaw = scene.get("jaw_left").polygon
+    along = jaw[1] - jaw[0]  # the jaw's first edge runs along the gripper axis
+    assert math.atan2(along[1], along[0]) == pytest.approx(t.pose.angle, abs=1e-9)
+
+
+def _rollout(seed: int):
+    c = aligned_config()
+    plant = make_plant(c, seed)
+    out = []
+    for k in range(90):
+        cmd = Command(vx=1e-4 * math.sin(k / 7), jaw=-0.3e-3 if k < 60 else 1.0e-3)
+        plant.step(cmd)
+        out.append(plant.truth())
+    return out
+
+
+def test_two_seeded_rollouts_are_identical():
+    a, b = _rollout(3), _rollout(3)
+    assert a == b
+
+
+def test_snapshot_matches_the_bodies():
+    c = aligned_config()
+    plant = make_plant(c)
+    squeeze(plant, c.object.diameter, 10e-6)
+    scene = snapshot(plant, SceneConfig())
+    for side in ("left", "right"):
+        tip = plant.tip_shapes[side]
+        world = np.array([tip.body.local_to_world(v) for v in tip.get_vertices()]) * LENGTH
+        jaw = scene.get(f"jaw_{side}").polygon
+        # The tip's front corners are the rendered jaw bar's front corners.
+        front = world[np.argsort(world[:, 0])[-2:]]
+        bar_front = jaw[np.argsort(jaw[:, 0])[-2:]]
+        assert np.allclose(np.sort(front, axis=0), np.sort(bar_front, axis=0), atol=1e-12)
+    obj = scene.get("object").polygon
+    centre = plant.centre.position
+    radii = plant.element_radii()
+    # The outline passes through every element's apex.
+    for body, r in zip(plant.elements, radii):
+        d = (body.position - centre).normalized()
+        apex = np.array([centre.x + d.x * r / LENGTH, centre.y + d.y * r / LENGTH]) * LENGTH
+        assert np.min(np.hypot(*(obj - apex).T)) < 0.5e-6
+    t = plant.truth()
+    assert t.object_length < c.object.diameter - 9e-6
+    assert scene.get("plunger").polygon[:, 0].max() == pytest.approx(t.pose.x + c.gripper.reach - c.gripper.plunger_setback, abs=1e-12)
