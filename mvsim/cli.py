@@ -21,7 +21,7 @@ from hydra.errors import HydraException
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
-from mvsim import preview
+from mvsim import preview, tasks
 from mvsim.config import Config, ConfigError, register_configs
 from mvsim.runio import write_text_atomic
 from mvsim.validate import validate
@@ -29,15 +29,11 @@ from mvsim.validate import validate
 EXIT_CONFIG = 2
 
 # task.name -> job(config, run_dir)
-def _not_built(config: Config, run_dir: Path) -> None:
-    raise ConfigError("task.name", f"{config.task.name!r} is not built yet (available: preview)")
-
-
 TASKS: dict[str, Callable[[Config, Path], object]] = {
     "preview": preview.run,
-    "episode": _not_built,
-    "calibration": _not_built,
-    "stability": _not_built,
+    "episode": tasks.run_episode,
+    "calibration": tasks.run_calibration,
+    "stability": tasks.run_stability,
 }
 
 register_configs()

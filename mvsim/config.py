@@ -123,8 +123,8 @@ class ObjectConfig:
     damping_ratio: float = 0.7  # of each radial element
     elements: int = 8  # radial elements (4 beams through the centre, as in Fig. 3)
     # A numerical mass, larger than the physical ~65 ng, so that the elastic
-    # elements resolve at a ms physics step; micro dynamics are quasi-static.
-    mass: float = 2e-5  # kg
+    # elements resolve at a ms physics step (omega dt < 1); micro dynamics are quasi-static.
+    mass: float = 1e-4  # kg
     substrate_friction: float = 2e-6  # N, static friction that keeps it in place
     adhesion: AdhesionConfig = field(default_factory=AdhesionConfig)
 
@@ -159,6 +159,7 @@ class ControllerStageConfig:
     presets: Dict[str, PIDGains] = field(default_factory=dict)
     gains: GainOverrides = field(default_factory=GainOverrides)
     output_limit: Optional[float] = None  # m/s; None = the actuator limit
+    integral_separation: Optional[float] = None  # improved_pid: |error| below which the integral acts
 
 
 @dataclass
@@ -180,10 +181,111 @@ class SceneConfig:
     """Grey levels of the rendered top view (0-255): dark parts on a bright backlight."""
 
     background: int = 220
-    object: int = 130
-    gripper: int = 40
-    plunger: int = 70
+    object: int = 160
+    gripper: int = 20
+    plunger: int = 90
     outline_vertices: int = 96  # polygon vertices of the object outline
+
+
+@dataclass
+class VisionConfig:
+    """Image processing: crop, median filter, binarize, extract (paper Sec. 3.4-3.5).
+
+    Thresholds are grey levels between the scene's levels: a jaw's core is
+    darker than ``jaw_core_threshold``; a jaw edge is binarized at
+    ``jaw_threshold`` (half way between jaw and background); the object is
+    darker than ``object_threshold`` and lighter than ``plunger_threshold``.
+    """
+
+    gap_method: GapMethod = GapMethod.center_point
+    jaw_core_threshold: int = 55
+    jaw_threshold: int = 120
+    plunger_threshold: int = 125
+    object_threshold: int = 190
+    filter_size: int = 3  # px, median filter aperture (1 = none)
+    decimation: int = 4  # coarse search on every n-th pixel before refining at full resolution
+
+
+@dataclass
+class GripperPositionConfig:
+    """Stage 1: align the tips' centre on the object (paper Sec. 3.2)."""
+
+    settle_band_px: float = 0.5  # px of the initial camera: the stage ends once inside for settle_time
+    settle_time: float = 0.2  # s
+    clearance: float = 50e-6  # m, kept between the tips and the object while approaching
+    timeout: float = 5.0  # s
+
+
+@dataclass
+class CameraControlConfig:
+    """Stage 2: zoom to camera.zoom (paper Sec. 3.3)."""
+
+    duration: float = 0.2  # s, focal length and camera z move linearly over it
+
+
+@dataclass
+class JawPositionConfig:
+    """Stage 3: close the jaws to contact (paper Sec. 3.4, Eq. 5)."""
+
+    target_gap: float = -1e-6  # m, G1 set point just past contact, so the P law never stalls short of it
+    timeout: float = 3.0  # s
+
+
+@dataclass
+class ForceControlConfig:
+    """Stage 4: regulate the VBFM force to reference_force (paper Sec. 3.5)."""
+
+    band: float = 0.02  # relative settling band around reference_force
+    settle_time: float = 0.5  # s inside the band (measured force) that ends the stage
+    timeout: float = 5.0  # s
+
+
+@dataclass
+class HoldConfig:
+    duration: float = 2.0  # s
+    regulate: bool = True  # keep the force loop closed while holding
+
+
+@dataclass
+class ReleaseConfig:
+    """Stage 6: open the jaws, push the object off with the plunger, retract it."""
+
+    opening: float = 120e-6  # m, gap beyond the object length the jaws open to
+    jaw_velocity: float = 0.2e-3  # m/s, slow enough that adhesion can drag the object along
+    push_beyond: float = 100e-6  # m, plunger face past the tips' front
+    plunger_velocity: float = 1e-3  # m/s while pushing
+    timeout: float = 5.0  # s
+
+
+@dataclass
+class VBFMConfig:
+    """Vision-based force measurement: F = slope * G2 + intercept (paper Eq. 6)."""
+
+    calibration: str = "auto"  # "auto" (calibrate first), "paper" (Eq. 6) or a calibration.json path
+
+
+@dataclass
+class CalibrationConfig:
+    """task=calibration: squeeze at a constant jaw velocity and fit the line."""
+
+    jaw_velocity: float = 20e-6  # m/s per jaw
+    approach_gap: float = 5e-6  # m, G1 at which constant-velocity closing begins
+    squeeze: float = 0.8  # of the object's linear range
+
+
+@dataclass
+class StabilityConfig:
+    """task=stability: repeated measurements of one scene (paper Fig. 9)."""
+
+    repeats: int = 40
+    noise_std: float = 2.0  # grey levels, used when camera.noise_std is 0
+
+
+@dataclass
+class RecordConfig:
+    """What a run writes to MCAP."""
+
+    images: str = "all"  # "all", "none", or n: every n-th frame
 
 
 @dataclass
@@ -201,6 +303,17 @@ class Config:
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     task: TaskConfig = field(default_factory=TaskConfig)
     scene: SceneConfig = field(default_factory=SceneConfig)
+    vision: VisionConfig = field(default_factory=VisionConfig)
+    vbfm: VBFMConfig = field(default_factory=VBFMConfig)
+    gripper_position: GripperPositionConfig = field(default_factory=GripperPositionConfig)
+    camera_control: CameraControlConfig = field(default_factory=CameraControlConfig)
+    jaw_position: JawPositionConfig = field(default_factory=JawPositionConfig)
+    force_control: ForceControlConfig = field(default_factory=ForceControlConfig)
+    hold: HoldConfig = field(default_factory=HoldConfig)
+    release: ReleaseConfig = field(default_factory=ReleaseConfig)
+    calibration: CalibrationConfig = field(default_factory=CalibrationConfig)
+    stability: StabilityConfig = field(default_factory=StabilityConfig)
+    record: RecordConfig = field(default_factory=RecordConfig)
     physics: PhysicsConfig = field(default_factory=PhysicsConfig)
     sample_hz: float = 30.0  # Hz, control and camera sample frequency
     seed: int = 0

@@ -56,9 +56,10 @@ DAMPING = FORCE / VELOCITY  # 1e-3 N s/m
 _OBJECT_GROUP = 1
 _CT_TIP, _CT_OBJECT, _CT_PLUNGER = 1, 2, 3
 _SIDES = ("left", "right")
-_ARC_SEGMENTS = 8  # polygon segments per element's arc
+_ARC_SEGMENTS = 7  # odd: a flat edge faces each jaw at the apex, so the contact normal is the jaw's
 _BOND_SLACK = 0.3  # internal length: a bond pulls once stretched past it (above pymunk's 0.1 slop)
-_CONTACT_SIGN = -1.0  # each_arbiter's total_impulse is the one on the jaw
+_COLLISION_CORRECTION = 0.2  # share of contact overlap removed per physics step
+_JOINT_CORRECTION = 0.5  # share of joint error removed per physics step
 _LENGTH_VERTICES = 360  # outline vertices for the true length along the squeeze axis
 
 
@@ -154,6 +155,10 @@ class Plant:
         self._steps = 0
         self.space = pymunk.Space()
         self.space.iterations = 10
+        # pymunk's default biases correct 10 % per 1/60 s; in these ms units that would remove
+        # almost all overlap in one step and pump energy into the soft elements. Correct a
+        # fixed share per physics step instead.
+        self.space.collision_bias = (1.0 - _COLLISION_CORRECTION) ** (1.0 / self._dt)
         self._axes = _Axes([gripper.stage, gripper.stage, gripper.rotation, gripper.jaws, gripper.plunger], self.dt)
         self._build_gripper()
         self._build_object()
@@ -214,10 +219,13 @@ class Plant:
         k = o.elements
         radius = o.diameter / 2.0 / LENGTH
         total = o.mass / MASS
-        m_centre, m_elem = 0.4 * total, 0.6 * total / k
+        # Most of the mass in the elements keeps their spring-mass period well above the step.
+        m_centre, m_elem = 0.2 * total, 0.8 * total / k
         k_elem = 2.0 * o.stiffness / STIFFNESS  # two opposite elements in series give k
         c_elem = 2.0 * o.damping_ratio * math.sqrt(k_elem * m_elem)
         self._rest = 0.5 * radius  # element body on its radius, at rest
+        self._k_elem = k_elem
+        self._c_elem = c_elem
         self._radius = radius
         angle0 = self.g.angle  # elements aligned with the squeeze axis
         cx, cy = o.position[0] / LENGTH, o.position[1] / LENGTH
@@ -254,6 +262,7 @@ class Plant:
             lock = pymunk.GearJoint(self.centre, body, 0.0, 1.0)
             for joint in (groove, spring, lock):
                 joint.collide_bodies = False
+                joint.error_bias = (1.0 - _JOINT_CORRECTION) ** (1.0 / self._dt)
             self.space.add(body, shape, groove, spring, lock)
             self.elements.append(body)
             self._element_dirs.append(phi)
@@ -355,6 +364,7 @@ class Plant:
                 element, point = touching[0]
                 joint = pymunk.SlideJoint(self.jaws[side], element, self.jaws[side].world_to_local(point), element.world_to_local(point), 0.0, _BOND_SLACK)
                 joint.max_force = self._pull_off[side]
+                joint.error_bias = (1.0 - _JOINT_CORRECTION) ** (1.0 / self._dt)
                 self.space.add(joint)
                 self._bonds[side] = joint
 
@@ -374,27 +384,34 @@ class Plant:
         return GripperPose(self.base.position.x * LENGTH, self.base.position.y * LENGTH, self.base.angle, self._jaw_gap * LENGTH, self._plunger_pos * LENGTH)
 
     def _jaw_force(self, side: str, sign: float) -> float:
-        """Net force the jaw presses onto the object along its inward normal, internal units."""
+        """Squeeze force of the jaw on the object, internal units.
+
+        The elastic force of the elements the jaw touches or holds, along the
+        jaw's inward normal: exact in the quasi-static micro world, and free of
+        the contact solver's per-step impulse noise.
+        """
+        touching = []
+        for body, _ in self._touching(self.jaws[side]):
+            if body not in touching:
+                touching.append(body)
+        bond = self._bonds.get(side)
+        if bond is not None and bond.b not in touching:
+            touching.append(bond.b)
+        if not touching:
+            return 0.0
         th = self.base.angle
         inward = (math.sin(th) * sign, -math.cos(th) * sign)  # towards the axis
+        c, vc = self.centre.position, self.centre.velocity
         total = 0.0
-
-        def visit(arb: pymunk.Arbiter) -> None:
-            # each_arbiter orders the pair so that the jaw's shape comes first.
-            nonlocal total
-            if arb.shapes[1].collision_type != _CT_OBJECT:
-                return
-            imp = arb.total_impulse
-            total += _CONTACT_SIGN * (imp.x * inward[0] + imp.y * inward[1])
-
-        self.jaws[side].each_arbiter(visit)
-        bond = self._bonds.get(side)
-        if bond is not None and bond.impulse > 0:
-            d = bond.a.local_to_world(bond.anchor_a) - bond.b.local_to_world(bond.anchor_b)
-            if d.length > 0:
-                # Tension pulls the element towards the jaw's anchor, against the squeeze.
-                total += bond.impulse * (d.x * inward[0] + d.y * inward[1]) / d.length
-        return total / self._dt
+        for body in touching:
+            d = body.position - c
+            r = d.length
+            if r > 0:
+                rate = ((body.velocity - vc).dot(d)) / r
+                # A compressed element pushes outward along its radius (spring and damper); the jaw pushes back.
+                push = self._k_elem * (self._rest - r) - self._c_elem * rate
+                total += push * -(d.x * inward[0] + d.y * inward[1]) / r
+        return total
 
     def truth(self) -> GroundTruth:
         """The ground truth now, SI."""

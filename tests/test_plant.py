@@ -54,7 +54,7 @@ def test_squeeze_is_linear_with_the_configured_stiffness(stiffness, diameter):
     # Both jaws feel the same squeeze, but for what the substrate friction holds.
     left = np.array([t.force[0] for t in touching])
     right = np.array([t.force[1] for t in touching])
-    assert np.all(np.abs(left - right) <= c.object.substrate_friction * 1.01)
+    assert np.all(np.abs(left - right) <= c.object.substrate_friction + 0.5e-6)
 
 
 def test_force_is_zero_before_contact():

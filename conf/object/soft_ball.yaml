@@ -7,7 +7,7 @@ stiffness: 2.7778         # N/m
 position: [5.2e-3, -0.2e-3, 5.0e-3]  # m (paper Fig. 19)
 damping_ratio: 0.7
 elements: 8               # radial elements: 4 beams through the centre (paper Fig. 3)
-mass: 2.0e-5              # kg, numerical (see the schema)
+mass: 1.0e-4              # kg, numerical (see the schema)
 substrate_friction: 2.0e-6  # N
 adhesion:
   hamaker: 1.0e-19        # J

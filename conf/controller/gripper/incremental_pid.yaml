@@ -3,8 +3,8 @@ defaults:
   - schema
   - _self_
 name: incremental_pid
-presets:  # sample_hz -> gains; kp 1/s, ki 1/s^2, kd dimensionless (position error in m -> velocity in m/s)
-  "10": {kp: 12.0, ki: 5.0, kd: 0.0}
-  "20": {kp: 12.0, ki: 5.0, kd: 0.0}
-  "30": {kp: 12.0, ki: 5.0, kd: 0.0}
-  "40": {kp: 12.0, ki: 5.0, kd: 0.0}
+presets:  # sample_hz -> gains; per sample, dimensionless (position increment per period; see mvsim/controllers.py)
+  "10": {kp: 0.05, ki: 0.95, kd: 0}
+  "20": {kp: 0.08, ki: 0.9, kd: 0}
+  "30": {kp: 0.1, ki: 0.8, kd: 0}
+  "40": {kp: 0.1, ki: 0.8, kd: 0}

@@ -4,7 +4,7 @@ defaults:
   - _self_
 name: p
 presets:  # sample_hz -> gains; kp 1/s (gap in m -> jaw velocity in m/s)
-  "10": {kp: 8.0, ki: 0.0, kd: 0.0}
-  "20": {kp: 8.0, ki: 0.0, kd: 0.0}
-  "30": {kp: 8.0, ki: 0.0, kd: 0.0}
-  "40": {kp: 8.0, ki: 0.0, kd: 0.0}
+  "10": {kp: 6, ki: 0, kd: 0}
+  "20": {kp: 12, ki: 0, kd: 0}
+  "30": {kp: 18, ki: 0, kd: 0}
+  "40": {kp: 24, ki: 0, kd: 0}

@@ -1,0 +1,343 @@
+"""The closed loop: stages (paper Fig. 4) run by one control-period loop.
+
+One period: render the frame of the plant's state at t_k, measure it,
+compute the stage's command, record, and apply the command over
+[t_k, t_k+1] (a one-sample delay). Stages see frames, the current camera
+model and the calibration only; ground truth is recorded beside.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+from mvsim.camera import Camera
+from mvsim.config import Config, GripperConfig, Stage
+from mvsim.controllers import Controller, make_controller
+from mvsim.geometry import plane_z
+from mvsim.plant import Command, GroundTruth, Plant, snapshot
+from mvsim.recorder import Memory
+from mvsim.render import Renderer
+from mvsim.seeding import component_rng
+from mvsim.vbfm import Calibration
+from mvsim.vision import Vision, VisionError
+
+STOP = Command()
+
+
+@dataclass
+class Step:
+    """What a stage made of one frame."""
+
+    command: Command
+    done: bool = False
+    measured: dict[str, Any] = field(default_factory=dict)
+    controller: dict[str, Any] = field(default_factory=dict)
+
+
+class StageFailure(RuntimeError):
+    """A stage cannot finish (object lost, timeout)."""
+
+
+class Loop:
+    """The objects one run is made of, built from a validated config."""
+
+    def __init__(self, cfg: Config, calibration: Calibration | None, recorder: Memory):
+        self.cfg = cfg
+        self.hz = cfg.sample_hz
+        self.period = 1.0 / cfg.sample_hz
+        self.plant = Plant(cfg.gripper, cfg.object, cfg.sample_hz, cfg.physics.max_step, component_rng(cfg.seed, "plant"))
+        self.before = Camera.from_config(cfg.camera, plane_z(cfg.gripper))
+        self.after = self.before.zoomed(cfg.camera.zoom.focal_length, cfg.camera.zoom.distance)
+        self.camera = self.before
+        self.renderer = Renderer(self.before.resolution, cfg.scene.background, cfg.camera.noise_std, cfg.camera.blur_sigma, component_rng(cfg.seed, "camera"))
+        self.vision = Vision(cfg.vision, cfg.gripper)
+        self.calibration = calibration
+        self.recorder = recorder
+        self.render_frame: Callable[[], np.ndarray] = lambda: self.renderer.render(snapshot(self.plant, cfg.scene), self.camera)
+        # Shared between stages: the object length measured once, the force controller.
+        self.object_length: float | None = None  # m
+        self.length_measurements = 0
+        self.force_controller: Controller | None = None
+        self.stage_times: dict[str, dict[str, float]] = {}
+
+    def run(self, stages: list["StageBase"], stop_after: Stage | None = None) -> tuple[bool, str | None, str | None]:
+        """Run ``stages`` in order; returns (completed, failed stage, reason)."""
+        for stage in stages:
+            t0 = self.plant.time
+            self.stage_times[stage.name] = {"start_s": t0, "end_s": t0}
+            try:
+                self._run_stage(stage)
+            except (StageFailure, VisionError) as exc:
+                self.stage_times[stage.name]["end_s"] = self.plant.time
+                reason = f"vision: {exc}" if isinstance(exc, VisionError) else str(exc)
+                return False, stage.name, reason
+            self.stage_times[stage.name]["end_s"] = self.plant.time
+            if stop_after is not None and stage.name == stop_after.name:
+                break
+        return True, None, None
+
+    def _run_stage(self, stage: "StageBase") -> None:
+        stage.start(self)
+        t0 = self.plant.time
+        while True:
+            t = self.plant.time
+            if stage.timeout is not None and t - t0 > stage.timeout + 1e-9:
+                raise StageFailure(f"timeout after {stage.timeout:g} s")
+            frame = self.render_frame()
+            step = stage.step(self, frame)
+            truth = self.plant.truth()
+            self.recorder.frame(t, frame)
+            self.recorder.state(self._record(t, stage.name, step, truth))
+            self.plant.step(step.command)
+            if step.done:
+                return
+
+    def _record(self, t: float, stage: str, step: Step, truth: GroundTruth) -> dict[str, Any]:
+        cam = self.camera
+        res = cam.position_resolution
+        err = (truth.object_centre[0] - truth.tips_centre[0], truth.object_centre[1] - truth.tips_centre[1])
+        return {
+            "t": t,
+            "stage": stage,
+            "measured": step.measured,
+            "true": {
+                "tips_x": truth.tips_centre[0],
+                "tips_y": truth.tips_centre[1],
+                "object_x": truth.object_centre[0],
+                "object_y": truth.object_centre[1],
+                "error_x": err[0],
+                "error_y": err[1],
+                "error_u_px": err[0] / res,
+                "error_v_px": -err[1] / res,
+                "jaw_gap": 2.0 * truth.pose.jaw_gap,
+                "object_length": truth.object_length,
+                "force": truth.mean_force,
+                "force_left": truth.force[0],
+                "force_right": truth.force[1],
+                "contact_left": truth.contact[0],
+                "contact_right": truth.contact[1],
+                "bonded_left": truth.bonded[0],
+                "bonded_right": truth.bonded[1],
+                "plunger": truth.pose.plunger,
+                "plunger_contact": truth.plunger_contact,
+            },
+            "command": {"vx": step.command.vx, "vy": step.command.vy, "jaw": step.command.jaw, "plunger": step.command.plunger},
+            "controller": step.controller,
+            "camera": {"focal_length": cam.focal_length, "depth": cam.depth, "resolution": res},
+        }
+
+
+class StageBase:
+    name = ""
+    timeout: float | None = None
+
+    def start(self, loop: Loop) -> None:
+        pass
+
+    def step(self, loop: Loop, frame: np.ndarray) -> Step:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+
+def _components(prefix: str, c: Controller) -> dict[str, float]:
+    return {f"{prefix}_p": c.components.p, f"{prefix}_i": c.components.i, f"{prefix}_d": c.components.d, f"{prefix}_u": c.output}
+
+
+class _Settle:
+    """Counts consecutive samples inside a band; settled after ``time`` s."""
+
+    def __init__(self, time: float, period: float):
+        self.needed = max(1, math.ceil(time / period - 1e-9))
+        self.count = 0
+
+    def update(self, inside: bool) -> bool:
+        self.count = self.count + 1 if inside else 0
+        return self.count >= self.needed
+
+
+class GripperPosition(StageBase):
+    """Align the tips' centre on the object centre, x and y each by its own controller.
+
+    Coordination: while the object is not yet between the jaws in y, the
+    gripper may not advance in x closer than ``clearance`` to the object.
+    """
+
+    name = Stage.gripper_position.name
+
+    def start(self, loop: Loop) -> None:
+        cfg = loop.cfg
+        self.timeout = cfg.gripper_position.timeout
+        limit = cfg.gripper.stage.max_velocity
+        sep = cfg.controller.gripper.integral_separation
+        self.cx = make_controller(cfg.controller.gripper, loop.hz, limit, math.inf if sep is None else sep)
+        self.cy = make_controller(cfg.controller.gripper, loop.hz, limit, math.inf if sep is None else sep)
+        self.settle = _Settle(cfg.gripper_position.settle_time, loop.period)
+
+    def step(self, loop: Loop, frame: np.ndarray) -> Step:
+        cfg, cam, vision = loop.cfg, loop.camera, loop.vision
+        res = cam.position_resolution
+        lv = vision.levels(frame)
+        ou, ov, area = vision.object_centre(frame, lv)
+        jaws = vision.find_jaws(frame, lv)
+        tu, tv = jaws.tips_centre(cfg.gripper.tip_length / res)
+        eu, ev = ou - tu, ov - tv
+        ex, ey = eu * res, -ev * res
+        vx, vy = self.cx.update(ex), self.cy.update(ey)
+        radius_px = math.sqrt(area / math.pi)
+        clear_px = cfg.gripper_position.clearance / res
+        half_gap_px = 0.5 * (jaws.lower_v - jaws.upper_v) - 0.5 * cfg.gripper.jaw_width / res
+        between = abs(ev) <= half_gap_px - radius_px - clear_px
+        near = jaws.front_u + clear_px >= ou - radius_px
+        if not between and near:
+            vx = min(vx, 0.0)
+        band = cfg.gripper_position.settle_band_px
+        done = self.settle.update(max(abs(eu), abs(ev)) <= band)
+        measured = {"object_u": ou, "object_v": ov, "tips_u": tu, "tips_v": tv, "error_u_px": eu, "error_v_px": ev, "error_x": ex, "error_y": ey}
+        controller = {**_components("x", self.cx), **_components("y", self.cy)}
+        return Step(STOP if done else Command(vx=vx, vy=vy), done, measured, controller)
+
+
+class CameraControl(StageBase):
+    """Move focal length and Zc linearly to camera.zoom over camera_control.duration."""
+
+    name = Stage.camera_control.name
+
+    def start(self, loop: Loop) -> None:
+        self.n = max(1, round(loop.cfg.camera_control.duration * loop.hz))
+        self.k = 0
+
+    def step(self, loop: Loop, frame: np.ndarray) -> Step:
+        self.k += 1
+        f = self.k / self.n
+        b, a = loop.before, loop.after
+        loop.camera = b.zoomed(b.focal_length + f * (a.focal_length - b.focal_length), b.depth + f * (a.depth - b.depth))
+        return Step(STOP, self.k >= self.n, {"focal_length": loop.camera.focal_length})
+
+
+class JawPosition(StageBase):
+    """P control of G1 = (G2 - Lo) / 2 (Eq. 5); ends when the images show contact.
+
+    The object length Lo is measured once, on the first frame.
+    """
+
+    name = Stage.jaw_position.name
+
+    def __init__(self, target_gap: float | None = None, end_gap: float | None = None):
+        self._target = target_gap
+        self._end_gap = end_gap  # calibration approach: end once G1 is this small
+
+    def start(self, loop: Loop) -> None:
+        cfg = loop.cfg
+        self.timeout = cfg.jaw_position.timeout
+        self.target = cfg.jaw_position.target_gap if self._target is None else self._target
+        self.ctrl = make_controller(cfg.controller.jaw, loop.hz, cfg.gripper.jaws.max_velocity)
+
+    def step(self, loop: Loop, frame: np.ndarray) -> Step:
+        cam, vision = loop.camera, loop.vision
+        res = cam.position_resolution
+        lv = vision.levels(frame)
+        jaws = vision.find_jaws(frame, lv)
+        if loop.object_length is None:
+            loop.object_length = vision.object_length(frame, lv) * res
+            loop.length_measurements += 1
+            vision.measure_widths(frame, cam, jaws)
+        gap = vision.gap(frame, cam, jaws)
+        g2 = gap.gap * res
+        g1 = 0.5 * (g2 - loop.object_length)
+        measured = {"gap": g2, "g1": g1, "object_length": loop.object_length, "contact_upper": gap.contact[0], "contact_lower": gap.contact[1]}
+        if any(gap.contact) or (self._end_gap is not None and g1 <= self._end_gap):
+            return Step(STOP, True, measured, _components("jaw", self.ctrl))
+        u = self.ctrl.update(g1 - self.target)
+        return Step(Command(jaw=-u), False, measured, _components("jaw", self.ctrl))
+
+
+class _ForceLoop(StageBase):
+    """VBFM feedback: F = slope * G2 + intercept, closing velocity from the force controller."""
+
+    def measure(self, loop: Loop, frame: np.ndarray) -> tuple[float, dict[str, Any]]:
+        cam, vision = loop.camera, loop.vision
+        lv = vision.levels(frame)
+        gap = vision.gap(frame, cam, vision.find_jaws(frame, lv))
+        g2 = gap.gap * cam.position_resolution
+        force = loop.calibration.force(g2)
+        return force, {"gap": g2, "force": force, "contact_upper": gap.contact[0], "contact_lower": gap.contact[1]}
+
+    def command(self, loop: Loop, force: float) -> Command:
+        u = loop.force_controller.update(loop.cfg.reference_force - force)
+        return Command(jaw=-u)
+
+
+class ForceControl(_ForceLoop):
+    """Regulate the measured force; ends after settle_time inside the band. Starts from rest."""
+
+    name = Stage.force_control.name
+
+    def start(self, loop: Loop) -> None:
+        cfg = loop.cfg
+        self.timeout = cfg.force_control.timeout
+        loop.force_controller = make_controller(cfg.controller.force, loop.hz, cfg.gripper.jaws.max_velocity)
+        self.settle = _Settle(cfg.force_control.settle_time, loop.period)
+
+    def step(self, loop: Loop, frame: np.ndarray) -> Step:
+        force, measured = self.measure(loop, frame)
+        ref = loop.cfg.reference_force
+        done = self.settle.update(abs(force - ref) <= loop.cfg.force_control.band * ref)
+        cmd = self.command(loop, force)
+        return Step(cmd, done, measured, _components("force", loop.force_controller))
+
+
+class Hold(_ForceLoop):
+    """Hold for hold.duration, the force loop still closed unless hold.regulate is false."""
+
+    name = Stage.hold.name
+
+    def start(self, loop: Loop) -> None:
+        self.n = max(1, round(loop.cfg.hold.duration * loop.hz))
+        self.k = 0
+
+    def step(self, loop: Loop, frame: np.ndarray) -> Step:
+        force, measured = self.measure(loop, frame)
+        self.k += 1
+        cmd = self.command(loop, force) if loop.cfg.hold.regulate else STOP
+        return Step(cmd, self.k >= self.n, measured, _components("force", loop.force_controller))
+
+
+class Release(StageBase):
+    """Open the jaws, push the object off the tips with the plunger, retract the plunger."""
+
+    name = Stage.release.name
+
+    def start(self, loop: Loop) -> None:
+        self.timeout = loop.cfg.release.timeout
+        self.phase = "open"
+        self.home: float | None = None
+
+    def step(self, loop: Loop, frame: np.ndarray) -> Step:
+        cfg, cam, vision = loop.cfg, loop.camera, loop.vision
+        res = cam.position_resolution
+        lv = vision.levels(frame)
+        jaws = vision.find_jaws(frame, lv)
+        plunger = vision.plunger_front(frame, jaws)
+        measured: dict[str, Any] = {"phase": self.phase, "plunger_u": plunger}
+        if self.home is None:
+            self.home = plunger
+        if self.phase == "open":
+            g2 = vision.gap(frame, cam, jaws).gap * res
+            measured["gap"] = g2
+            if g2 < loop.object_length + cfg.release.opening:
+                return Step(Command(jaw=cfg.release.jaw_velocity), False, measured)
+            self.phase = "push"
+        if self.phase == "push":
+            if plunger < jaws.front_u + cfg.release.push_beyond / res:
+                return Step(Command(plunger=cfg.release.plunger_velocity), False, measured)
+            self.phase = "retract"
+        if plunger > self.home + 1.0:
+            return Step(Command(plunger=-cfg.gripper.plunger.max_velocity), False, measured)
+        return Step(STOP, True, measured)
+
+
+def episode_stages() -> list[StageBase]:
+    return [GripperPosition(), CameraControl(), JawPosition(), ForceControl(), Hold(), Release()]

@@ -1,0 +1,155 @@
+"""Metrics: pure functions of a run's recorded series (a flat DataFrame from the recorder).
+
+Definitions
+-----------
+- Settling time: from the stage's start to the first sample after which the
+  signal stays inside its band until the stage ends (None if it never does).
+- Gripper position: signal = true tips-to-object error in pixels of the
+  initial camera, per axis; band = +-``band_px`` (default 1 px); steady-state
+  error = |mean error| over the stage's last ``window`` s (the settle time of
+  the stage, 0.2 s by default); overshoot = largest excursion past zero
+  against the initial error's sign, px.
+- Force control: signal = true force; band = +-``band`` x reference force
+  (2 %); steady-state error = |mean true force - reference| / reference over
+  the stage's last ``window`` s (0.5 s), in %; max force error = largest
+  |measured - true force| over the stage (the VBFM error, paper Table 4);
+  position resolution as the paper defines it (Eq. 3 at the zoomed camera,
+  times the method's step: half a pixel for the centre-point method, whose
+  centres fall on half pixels of a binarized edge pair, a pixel for
+  find-peaks); force resolution = |calibration slope| x position resolution
+  (Eq. 7); gap_error_rms_um = what the simulator measured, the RMS of
+  measured - true gap about its mean over force control and hold.
+- Release: detached once neither tip touches nor holds the object, for good;
+  release time from the stage's start to that sample.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+UM, UN, PCT = 1e6, 1e6, 100.0
+
+
+def stage_rows(df: pd.DataFrame, stage: str) -> pd.DataFrame:
+    return df[df["stage"] == stage]
+
+
+def settling_time(t: np.ndarray, inside: np.ndarray, t0: float) -> float | None:
+    """Time from ``t0`` until ``inside`` holds for every later sample."""
+    inside = np.asarray(inside, dtype=bool)
+    if inside.size == 0 or not inside[-1]:
+        return None
+    outside = np.nonzero(~inside)[0]
+    first = 0 if outside.size == 0 else outside[-1] + 1
+    return float(t[first] - t0)
+
+
+def _window(t: np.ndarray, window: float) -> np.ndarray:
+    return t >= t[-1] - window + 1e-12
+
+
+def overshoot(error: np.ndarray) -> float:
+    """Largest excursion past zero against the sign of the first error."""
+    e = np.asarray(error, dtype=float)
+    if e.size == 0 or e[0] == 0:
+        return 0.0
+    return float(max(0.0, np.max(-np.sign(e[0]) * e)))
+
+
+def gripper_position(df: pd.DataFrame, band_px: float = 1.0, window: float = 0.2) -> dict[str, Any]:
+    rows = stage_rows(df, "gripper_position")
+    if rows.empty:
+        return {}
+    t = rows["t"].to_numpy()
+    out: dict[str, Any] = {}
+    for axis, col in (("x", "true.error_u_px"), ("y", "true.error_v_px")):
+        e = rows[col].to_numpy()
+        out[f"settling_time_{axis}_s"] = settling_time(t, np.abs(e) <= band_px, t[0])
+        out[f"steady_state_error_{axis}_px"] = float(abs(e[_window(t, window)].mean()))
+        out[f"overshoot_{axis}_px"] = overshoot(e)
+    return {k: out[k] for k in ("settling_time_x_s", "settling_time_y_s", "steady_state_error_x_px", "steady_state_error_y_px", "overshoot_x_px", "overshoot_y_px")}
+
+
+def camera_control(before, after) -> dict[str, Any]:
+    """Resolutions and motion ranges of the two cameras (Eq. 3)."""
+    return {
+        "position_resolution_before_um": before.position_resolution * UM,
+        "position_resolution_after_um": after.position_resolution * UM,
+        "motion_range_before_mm": [v * 1e3 for v in before.field_of_view],
+        "motion_range_after_mm": [v * 1e3 for v in after.field_of_view],
+    }
+
+
+def jaw_position(df: pd.DataFrame, length_measurements: int) -> dict[str, Any]:
+    rows = stage_rows(df, "jaw_position")
+    if rows.empty:
+        return {}
+    t = rows["t"].to_numpy()
+    forces = rows[["true.force_left", "true.force_right"]].to_numpy()
+    length = rows["measured.object_length"].dropna()
+    return {
+        "adjustment_time_s": float(t[-1] - t[0] + (t[1] - t[0] if t.size > 1 else 0.0)),
+        "max_contact_force_uN": float(max(0.0, forces.max())) * UN,
+        "length_measurements": int(length_measurements),
+        "object_length_um": float(length.iloc[0]) * UM if not length.empty else None,
+    }
+
+
+METHOD_STEP_PX = {"center_point": 0.5, "find_peaks": 1.0}
+
+
+def force_control(df: pd.DataFrame, reference: float, slope: float, resolution_m_per_px: float, method: str, band: float = 0.02, window: float = 0.5) -> dict[str, Any]:
+    rows = stage_rows(df, "force_control")
+    if rows.empty:
+        return {}
+    t = rows["t"].to_numpy()
+    true = rows["true.force"].to_numpy()
+    measured = rows["measured.force"].to_numpy()
+    both = pd.concat([rows, stage_rows(df, "hold")])
+    gap_err = (both["measured.gap"] - both["true.jaw_gap"]).to_numpy()
+    step = resolution_m_per_px * METHOD_STEP_PX[method]
+    return {
+        "position_resolution_um": step * UM,
+        "force_resolution_uN": abs(slope) * step * UN,
+        "max_force_error_uN": float(np.max(np.abs(measured - true))) * UN,
+        "settling_time_s": settling_time(t, np.abs(true - reference) <= band * reference, t[0]),
+        "steady_state_error_pct": float(abs(true[_window(t, window)].mean() - reference) / reference * PCT),
+        "gap_error_rms_um": float(np.sqrt(np.mean((gap_err - gap_err.mean()) ** 2))) * UM,
+    }
+
+
+def hold(df: pd.DataFrame) -> dict[str, Any]:
+    rows = stage_rows(df, "hold")
+    if rows.empty:
+        return {}
+    return {"max_force_error_uN": float(np.max(np.abs(rows["measured.force"].to_numpy() - rows["true.force"].to_numpy()))) * UN}
+
+
+def release(df: pd.DataFrame) -> dict[str, Any]:
+    rows = stage_rows(df, "release")
+    if rows.empty:
+        return {}
+    t = rows["t"].to_numpy()
+    free = ~(rows["true.contact_left"].to_numpy(bool) | rows["true.contact_right"].to_numpy(bool) | rows["true.bonded_left"].to_numpy(bool) | rows["true.bonded_right"].to_numpy(bool))
+    when = settling_time(t, free, t[0])
+    return {"detached": bool(free[-1]), "release_time_s": when}
+
+
+def clean(value: Any) -> Any:
+    """JSON-safe: NaN and inf become None, numpy scalars plain numbers."""
+    if isinstance(value, dict):
+        return {k: clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [clean(v) for v in value]
+    if isinstance(value, (np.floating, float)):
+        v = float(value)
+        return v if math.isfinite(v) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.bool_):
+        return bool(value)
+    return value

@@ -1,0 +1,203 @@
+"""The jobs behind ``task=episode``, ``task=calibration`` and ``task=stability``.
+
+Each builds its objects from the validated config, runs, and writes its
+files into the run directory: complete or absent.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from omegaconf import OmegaConf
+
+from mvsim import metrics as M
+from mvsim import vbfm
+from mvsim.config import Config, GapMethod, Stage
+from mvsim.episode import CameraControl, GripperPosition, JawPosition, Loop, StageBase, Step, episode_stages
+from mvsim.geometry import aligned_pose, initial_scene
+from mvsim.plant import Command
+from mvsim.recorder import Memory, Recorder, image_policy, to_frame
+from mvsim.render import Renderer
+from mvsim.runio import write_json_atomic
+from mvsim.seeding import component_rng
+from mvsim.validate import linear_squeeze_range
+from mvsim.vision import Vision
+
+
+# -- calibration ---------------------------------------------------------------------------------
+class Squeeze(StageBase):
+    """Close at a constant jaw velocity through contact until the measured gap is short by ``squeeze``."""
+
+    name = "squeeze"
+
+    def __init__(self, velocity: float, squeeze: float):
+        self.velocity = velocity
+        self.squeeze = squeeze
+
+    def start(self, loop: Loop) -> None:
+        # Long enough to close the approach gap and the squeeze twice over.
+        self.timeout = 2.0 * (self.squeeze + 2 * loop.cfg.calibration.approach_gap) / (2 * self.velocity) + 1.0
+
+    def step(self, loop: Loop, frame: np.ndarray) -> Step:
+        cam, vision = loop.camera, loop.vision
+        gap = vision.gap(frame, cam, vision.find_jaws(frame)).gap * cam.position_resolution
+        done = gap <= loop.object_length - self.squeeze
+        return Step(Command() if done else Command(jaw=-self.velocity), done, {"gap": gap})
+
+
+def calibrate(cfg: Config, recorder: Memory | None = None) -> tuple[vbfm.Calibration, dict[str, np.ndarray], Loop]:
+    """Align, zoom, approach, then squeeze at calibration.jaw_velocity; fit true force on measured gap."""
+    recorder = recorder or Memory()
+    loop = Loop(cfg, None, recorder)
+    c = cfg.calibration
+    squeeze = c.squeeze * linear_squeeze_range(cfg.object)
+    stages = [GripperPosition(), CameraControl(), JawPosition(target_gap=0.0, end_gap=c.approach_gap), Squeeze(c.jaw_velocity, squeeze)]
+    completed, failed, reason = loop.run(stages)
+    if not completed:
+        raise RuntimeError(f"calibration failed in {failed}: {reason}")
+    df = to_frame(recorder.records)
+    rows = df[df["stage"] == "squeeze"]
+    touching = rows[(rows["true.contact_left"] & rows["true.contact_right"]) & (rows["true.force"] > 1e-6)]
+    gap = touching["measured.gap"].to_numpy()
+    force = touching["true.force"].to_numpy()
+    return vbfm.fit(gap, force, c.jaw_velocity), {"gap": gap, "force": force}, loop
+
+
+def run_calibration(cfg: Config, out_dir: Path) -> dict:
+    """``task=calibration``: calibration.json, metrics.json["calibration"], calibration.png."""
+    from mvsim import plots
+
+    recorder = Recorder(out_dir, image_policy(cfg.record.images))
+    try:
+        cal, pairs, loop = calibrate(cfg, recorder)
+    except Exception:
+        recorder.abort()
+        raise
+    summary = cal.to_dict()
+    del summary["source"]
+    recorder.close({"config": {"yaml": OmegaConf.to_yaml(OmegaConf.structured(cfg))}, "calibration": {k: json.dumps(v) for k, v in summary.items()}})
+    plots.save_calibration(out_dir / "calibration.png", pairs["gap"], pairs["force"], cal, cfg.object.stiffness, cfg.object.diameter)
+    write_json_atomic(out_dir / "calibration.json", summary)
+    write_json_atomic(out_dir / "metrics.json", {"calibration": summary})
+    print(f"F = {cal.slope_N_per_m:.4f} L + {cal.intercept_N:.7f}  (N, m)   r2 = {cal.r2:.6f}   n = {cal.n_points}")
+    print(f"slope vs object.stiffness: {(-cal.slope_N_per_m / cfg.object.stiffness - 1) * 100:+.3f} %")
+    return summary
+
+
+# -- the episode ---------------------------------------------------------------------------------
+def episode_calibration(cfg: Config, out_dir: Path) -> vbfm.Calibration:
+    spec = cfg.vbfm.calibration
+    if spec == "paper":
+        return vbfm.PAPER
+    if spec == "auto":
+        cal, _, _ = calibrate(cfg)
+        write_json_atomic(out_dir / "calibration.json", {k: v for k, v in cal.to_dict().items() if k != "source"})
+        return cal
+    return vbfm.load(Path(spec))
+
+
+def episode_metrics(cfg: Config, loop: Loop, completed: bool, failed: str | None, reason: str | None, cal: vbfm.Calibration) -> dict[str, Any]:
+    df = to_frame(loop.recorder.records)
+    return M.clean(
+        {
+            "completed": completed,
+            "failed_stage": failed,
+            "failure": reason,
+            "stages": loop.stage_times,
+            "gripper_position": M.gripper_position(df, window=cfg.gripper_position.settle_time) or None,
+            "camera_control": M.camera_control(loop.before, loop.after) if Stage.camera_control.name in loop.stage_times else None,
+            "jaw_position": M.jaw_position(df, loop.length_measurements) or None,
+            "force_control": M.force_control(df, cfg.reference_force, cal.slope_N_per_m, loop.after.position_resolution, cfg.vision.gap_method.name, cfg.force_control.band, cfg.force_control.settle_time) or None,
+            "hold": M.hold(df) or None,
+            "release": M.release(df) or None,
+            "vbfm": {k: v for k, v in cal.to_dict().items()},
+        }
+    )
+
+
+def format_summary(m: dict[str, Any]) -> str:
+    def f(v, fmt="{:.3g}"):
+        if v is None:
+            return "-"
+        if isinstance(v, bool):
+            return str(v).lower()
+        if isinstance(v, list):
+            return " x ".join(fmt.format(x) for x in v)
+        return fmt.format(v) if isinstance(v, (int, float)) else str(v)
+
+    lines = [f"completed: {f(m['completed'])}" + ("" if m["completed"] else f"  (failed in {m['failed_stage']}: {m['failure']})")]
+    for section in ("gripper_position", "camera_control", "jaw_position", "force_control", "hold", "release"):
+        values = m.get(section)
+        if not values:
+            continue
+        lines.append(f"{section}:")
+        for k, v in values.items():
+            lines.append(f"  {k:<32} {f(v)}")
+    return "\n".join(lines)
+
+
+def run_episode(cfg: Config, out_dir: Path) -> dict:
+    """``task=episode``: state.mcap, images.mcap and metrics.json in the run dir."""
+    cal = episode_calibration(cfg, out_dir)
+    recorder = Recorder(out_dir, image_policy(cfg.record.images))
+    try:
+        loop = Loop(cfg, cal, recorder)
+        completed, failed, reason = loop.run(episode_stages(), cfg.stop_after)
+        m = episode_metrics(cfg, loop, completed, failed, reason, cal)
+    except Exception:
+        recorder.abort()
+        raise
+    recorder.close({"config": {"yaml": OmegaConf.to_yaml(OmegaConf.structured(cfg))}, "metrics": {"json": json.dumps(m)}})
+    write_json_atomic(out_dir / "metrics.json", m)
+    print(format_summary(m))
+    return m
+
+
+# -- stability -----------------------------------------------------------------------------------
+def run_stability(cfg: Config, out_dir: Path) -> dict:
+    """``task=stability``: repeated measurements of one noisy scene (paper Fig. 9).
+
+    The scene is the zoomed view after alignment, jaws open. Methods:
+    ``original`` thresholds the whole unfiltered frame and takes the object's
+    extent in its centre column; ``new`` crops, filters and measures the
+    object length as the closed loop does; ``center_point`` and
+    ``find_peaks`` measure the gap between the open jaws.
+    """
+    before_cam, after_cam = Loop(cfg, None, Memory()).before, None
+    after_cam = before_cam.zoomed(cfg.camera.zoom.focal_length, cfg.camera.zoom.distance)
+    noise = cfg.camera.noise_std if cfg.camera.noise_std > 0 else cfg.stability.noise_std
+    renderer = Renderer(after_cam.resolution, cfg.scene.background, noise, cfg.camera.blur_sigma, component_rng(cfg.seed, "camera"))
+    scene = initial_scene(cfg.gripper, cfg.object, cfg.scene, aligned_pose(cfg.gripper, cfg.object))
+    res = after_cam.position_resolution
+    series: dict[str, list[float]] = {"original": [], "new": [], "center_point": [], "find_peaks": []}
+    visions = {m: Vision(type(cfg.vision)(**{**cfg.vision.__dict__, "gap_method": m}), cfg.gripper) for m in GapMethod}
+    clean_frame = Renderer(after_cam.resolution, cfg.scene.background, 0.0, 0.0, component_rng(cfg.seed, "reference")).render(scene, after_cam)
+    visions[GapMethod.center_point].measure_widths(clean_frame, after_cam)
+    for _ in range(cfg.stability.repeats):
+        frame = renderer.render(scene, after_cam)
+        series["original"].append(original_length(frame, cfg.vision.object_threshold) * res)
+        vision = visions[GapMethod.center_point]
+        series["new"].append(vision.object_length(frame) * res)
+        for method in GapMethod:
+            series[method.name].append(visions[method].gap(frame, after_cam).gap * res)
+    stats = {name: {"mean_um": float(np.mean(v)) * 1e6, "std_um": float(np.std(v)) * 1e6, "min_um": float(np.min(v)) * 1e6, "max_um": float(np.max(v)) * 1e6, "values_um": [x * 1e6 for x in v]} for name, v in series.items()}
+    result = {"noise_std": noise, "repeats": cfg.stability.repeats, "true_object_length_um": cfg.object.diameter * 1e6, "true_gap_um": 2 * cfg.gripper.jaw_gap * 1e6, "methods": stats}
+    write_json_atomic(out_dir / "metrics.json", {"stability": M.clean(result)})
+    for name, s in stats.items():
+        print(f"{name:<13} mean {s['mean_um']:9.3f} um  std {s['std_um']:7.3f}  min {s['min_um']:9.3f}  max {s['max_um']:9.3f}")
+    return result
+
+
+def original_length(frame: np.ndarray, threshold: int) -> float:
+    """The original generation's length: thresholded whole frame, extent of the centre column, px."""
+    mask = frame < threshold
+    cols = np.nonzero(mask.any(axis=0))[0]
+    if cols.size == 0:
+        return float("nan")
+    rows_any = mask.sum(axis=0)
+    col = int(np.argmax(rows_any))
+    rows = np.nonzero(mask[:, col])[0]
+    return float(rows.max() - rows.min() + 1)

@@ -1,0 +1,345 @@
+"""Vision: frames in, measurements out (paper Sec. 3.2-3.5, Fig. 8, 11).
+
+Everything here sees only a mono8 frame, the camera model (intrinsics and
+pose, the camera's calibration) and the gripper's design dimensions. The
+image x axis (u) runs along the gripper axis; +v is world -y.
+
+Two kinds of feature:
+
+- positions (object centre, tips' centre, object length) from the pixels'
+  coverage, c = (background - I) / (background - level), which resolves
+  sub-pixel positions of anti-aliased edges;
+- the gap between the jaws (force control) from the cropped, median-filtered
+  and binarized tip region, by one of two methods (``GapMethod``):
+  ``center_point`` (Fig. 11) takes each jaw's centre line and subtracts the
+  jaws' widths measured once before force control; ``find_peaks`` takes the
+  peaks of the binarized profile's derivative at the jaws' inner edges. Both
+  average over the tip's columns, so slanted edges resolve below a pixel; for
+  edges along the pixel grid, the centre of a binarized edge pair steps by
+  half a pixel and an edge by a whole one, which is why the centre-point
+  method has twice the resolution.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from mvsim.camera import Camera
+from mvsim.config import GapMethod, GripperConfig, VisionConfig
+
+_MIN_AREA_PX = 12  # smallest blob (in decimated pixels) taken for a part
+
+
+class VisionError(RuntimeError):
+    """A part the measurement needs is not in the image."""
+
+
+@dataclass(frozen=True)
+class Levels:
+    """Grey levels estimated from a frame."""
+
+    background: float
+    object: float
+    jaw: float
+
+
+@dataclass(frozen=True)
+class Box:
+    """Pixel box [u0, u1) x [v0, v1)."""
+
+    u0: int
+    v0: int
+    u1: int
+    v1: int
+
+    def grow(self, px: int, shape: tuple[int, int]) -> "Box":
+        h, w = shape
+        return Box(max(self.u0 - px, 0), max(self.v0 - px, 0), min(self.u1 + px, w), min(self.v1 + px, h))
+
+
+@dataclass(frozen=True)
+class Jaws:
+    """The two jaw bars: ``upper`` is the +y (left) jaw. Pixels, sub-pixel."""
+
+    front_u: float  # mean front edge (tips' ends) along u
+    upper_v: float  # centre line of the upper jaw's tip
+    lower_v: float
+    upper_box: Box
+    lower_box: Box
+
+    def tips_centre(self, tip_px: float) -> tuple[float, float]:
+        return (self.front_u - tip_px / 2.0, 0.5 * (self.upper_v + self.lower_v))
+
+
+@dataclass(frozen=True)
+class Gap:
+    """Result of a gap measurement in the tip region, px."""
+
+    gap: float  # between the jaws' inner faces
+    upper_centre: float
+    lower_centre: float
+    upper_width: float
+    lower_width: float
+    contact: tuple[bool, bool]  # upper, lower jaw touching the object
+
+
+def _edge_peak(img: np.ndarray, row: np.ndarray, sign: int) -> np.ndarray:
+    """Sub-pixel row of the inner edge next to ``row`` in each column: the peak of the
+    vertical derivative (``sign`` +1: dark above, light below), refined by a parabola."""
+    d = np.diff(img, axis=0) * sign  # d[i] lies between rows i and i + 1
+    cols = np.arange(img.shape[1])
+    n = d.shape[0]
+    # Search the derivative around the binarized edge for its peak.
+    start = np.clip(row - 2 if sign > 0 else row - 3, 0, n - 5) if sign > 0 else np.clip(row - 3, 0, n - 5)
+    window = np.stack([d[start + k, cols] for k in range(5)])
+    k = window.argmax(axis=0)
+    k = np.clip(k, 1, 3)
+    y0, y1, y2 = window[k - 1, cols], window[k, cols], window[k + 1, cols]
+    denom = y0 - 2 * y1 + y2
+    offset = np.where(np.abs(denom) > 1e-9, 0.5 * (y0 - y2) / np.where(np.abs(denom) > 1e-9, denom, 1.0), 0.0)
+    return start + k + np.clip(offset, -0.5, 0.5) + 0.5
+
+
+def _median(values: np.ndarray, default: float) -> float:
+    return float(np.median(values)) if values.size else default
+
+
+class Vision:
+    """Measurements on frames of one camera setup.
+
+    Parameters
+    ----------
+    params : VisionConfig
+        Thresholds, filter and gap method.
+    gripper : GripperConfig
+        The gripper's design dimensions (tip length, jaw width).
+    """
+
+    def __init__(self, params: VisionConfig, gripper: GripperConfig):
+        self.p = params
+        self.tip_length = gripper.tip_length  # m
+        self.jaw_width = gripper.jaw_width  # m
+        self.widths: tuple[float, float] | None = None  # jaw widths, px, measured once (center_point)
+
+    # -- grey levels and blobs --------------------------------------------------------------
+    def levels(self, frame: np.ndarray) -> Levels:
+        """Background, object and jaw grey levels from a sparse sample of the frame."""
+        sub = frame[::7, ::7]
+        p = self.p
+        bg = _median(sub[sub >= p.object_threshold], 255.0)
+        obj = _median(sub[(sub >= p.plunger_threshold) & (sub < p.object_threshold)], p.object_threshold)
+        jaw = _median(sub[sub < p.jaw_core_threshold], 0.0)
+        return Levels(bg, obj, jaw)
+
+    def _blobs(self, mask: np.ndarray) -> list[tuple[int, Box]]:
+        """(area, box at full resolution) of the connected parts of a decimated mask."""
+        d = self.p.decimation
+        n, _, stats, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
+        out = []
+        for i in range(1, n):
+            x, y, w, h, area = stats[i]
+            if area >= _MIN_AREA_PX:
+                out.append((int(area), Box(x * d, y * d, (x + w) * d, (y + h) * d)))
+        return sorted(out, key=lambda a: -a[0])
+
+    def find_object(self, frame: np.ndarray) -> Box:
+        """Box of the object: the largest blob of object grey."""
+        d = self.p.decimation
+        sub = frame[::d, ::d]
+        mask = (sub >= self.p.plunger_threshold) & (sub < self.p.object_threshold)
+        # Opening drops the thin anti-aliased rims of the dark parts, whose greys pass for the object's.
+        mask = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_OPEN, np.ones((2, 2), np.uint8))
+        blobs = self._blobs(mask)
+        if not blobs:
+            raise VisionError("object not found")
+        # The coarse box can miss up to a decimated pixel, and the opening one more, on each side.
+        return blobs[0][1].grow(3 * d, frame.shape)
+
+    def _object_weights(self, frame: np.ndarray, box: Box, lv: Levels) -> np.ndarray:
+        roi = frame[box.v0:box.v1, box.u0:box.u1].astype(np.float32)
+        w = np.clip((lv.background - roi) / max(lv.background - lv.object, 1.0), 0.0, 1.0)
+        dark = (roi < self.p.plunger_threshold).astype(np.uint8)
+        if dark.any():
+            # Leave out the dark parts and their anti-aliased rims.
+            w[cv2.dilate(dark, np.ones((5, 5), np.uint8)) > 0] = 0.0
+        return w
+
+    def object_centre(self, frame: np.ndarray, lv: Levels | None = None) -> tuple[float, float, float]:
+        """Sub-pixel (u, v) of the object, the centroid of its coverage, and its area, px^2."""
+        lv = lv or self.levels(frame)
+        box = self.find_object(frame)
+        w = self._object_weights(frame, box, lv)
+        cols, rows = w.sum(axis=0), w.sum(axis=1)
+        total = float(cols.sum())
+        if total <= 0:
+            raise VisionError("object not found")
+        u = float(cols @ np.arange(box.u0, box.u1)) / total
+        v = float(rows @ np.arange(box.v0, box.v1)) / total
+        return (u, v, total)
+
+    def object_length(self, frame: np.ndarray, lv: Levels | None = None) -> float:
+        """The object's extent along v (the squeeze axis) through its centre, px."""
+        lv = lv or self.levels(frame)
+        box = self.find_object(frame)
+        w = self._object_weights(frame, box, lv)
+        cols = w.sum(axis=0)
+        total = float(cols.sum())
+        if total <= 0:
+            raise VisionError("object not found")
+        uc = float(cols @ np.arange(box.u0, box.u1)) / total
+        i = int(math.floor(uc)) - box.u0
+        f = uc - math.floor(uc)
+        if not 0 <= i < cols.size - 1:
+            raise VisionError("object centre outside its box")
+        # A chord through the centre: interpolate the two nearest columns.
+        return float((1 - f) * cols[i] + f * cols[i + 1])
+
+    # -- jaws -------------------------------------------------------------------------------
+    def find_jaws(self, frame: np.ndarray, lv: Levels | None = None) -> Jaws:
+        """The two jaw bars, their front (the tips' ends) and centre lines, sub-pixel."""
+        lv = lv or self.levels(frame)
+        d = self.p.decimation
+        sub = frame[::d, ::d]
+        blobs = self._blobs(sub < self.p.jaw_core_threshold)
+        if len(blobs) < 2:
+            raise VisionError("jaws not found")
+        a, b = blobs[0][1], blobs[1][1]
+        upper, lower = (a, b) if a.v0 < b.v0 else (b, a)
+        span = max(lv.background - lv.jaw, 1.0)
+        fronts, centres = [], []
+        for box in (upper, lower):
+            box = box.grow(3 * d, frame.shape)
+            roi = frame[box.v0:box.v1, box.u0:box.u1].astype(np.float32)
+            cover = np.clip((lv.background - roi) / span, 0.0, 1.0)
+            rows = np.nonzero(cover.max(axis=1) > 0.99)[0]
+            if rows.size < 3:
+                raise VisionError("jaw too thin to measure")
+            core = rows[1:-1]
+            # Front edge: columns up to the last full one plus the partial coverage beyond it.
+            prof = cover[core].mean(axis=0)
+            full = np.nonzero(prof > 0.999)[0]
+            if full.size == 0:
+                raise VisionError("jaw front not found")
+            last = int(full.max())
+            front = box.u0 + last + 0.5 + float(prof[last + 1:].sum())
+            fronts.append(front)
+            centres.append((box, cover))
+        front_u = float(np.mean(fronts))
+        vs = []
+        for box, cover in centres:
+            # Centre line over the tip's columns, from the column coverage.
+            c0 = max(int(front_u - 0.8 * self._tip_px_cache) - box.u0, 0) if self._tip_px_cache else 0
+            c1 = max(int(front_u) - 2 - box.u0, c0 + 1)
+            block = cover[:, c0:c1]
+            v = np.arange(box.v0, box.v1, dtype=np.float64)[:, None]
+            vs.append(float(((block * v).sum(axis=0) / np.maximum(block.sum(axis=0), 1e-9)).mean()))
+        return Jaws(front_u, vs[0], vs[1], upper.grow(3 * d, frame.shape), lower.grow(3 * d, frame.shape))
+
+    _tip_px_cache: float = 0.0
+
+    def tips_centre(self, frame: np.ndarray, camera: Camera, lv: Levels | None = None) -> tuple[float, float]:
+        """Sub-pixel (u, v) of the tips' centre."""
+        tip_px = self.tip_length / camera.position_resolution
+        self._tip_px_cache = tip_px
+        return self.find_jaws(frame, lv).tips_centre(tip_px)
+
+    # -- the gap between the jaws (force control) -------------------------------------------
+    def tip_region(self, frame: np.ndarray, camera: Camera, jaws: Jaws) -> tuple[Box, int]:
+        """The cropped tip region (whole jaws across, the tips' columns along) and its split row."""
+        tip_px = self.tip_length / camera.position_resolution
+        margin = max(2, int(0.1 * tip_px))
+        u1 = int(math.floor(jaws.front_u)) - margin
+        u0 = int(math.ceil(jaws.front_u - tip_px)) + margin
+        if u1 - u0 < 3:
+            raise VisionError("tips too short in the image")
+        v0 = max(jaws.upper_box.v0 - 3, 0)
+        v1 = min(jaws.lower_box.v1 + 3, frame.shape[0])
+        split = int(round(0.5 * (jaws.upper_v + jaws.lower_v))) - v0
+        return Box(max(u0, 0), v0, min(u1, frame.shape[1]), v1), split
+
+    def gap(self, frame: np.ndarray, camera: Camera, jaws: Jaws | None = None) -> Gap:
+        """Gap between the jaws' inner faces by the configured method, px."""
+        jaws = jaws or self.find_jaws(frame)
+        box, split = self.tip_region(frame, camera, jaws)
+        roi = np.ascontiguousarray(frame[box.v0:box.v1, box.u0:box.u1])
+        if self.p.filter_size > 1:
+            roi = cv2.medianBlur(roi, self.p.filter_size)
+        img = roi.astype(np.float32)
+        lv = self.levels(frame)
+        jaw = img < self.p.jaw_threshold  # binarized jaws
+        n = jaw.shape[0]
+        top, bottom = jaw[:split], jaw[split:]
+        if not (top.any(axis=0).all() and bottom.any(axis=0).all()):
+            raise VisionError("a jaw is missing from the tip region")
+        b1 = split - 1 - top[::-1].argmax(axis=0)  # last row of the upper jaw, per column
+        a2 = split + bottom.argmax(axis=0)  # first row of the lower jaw
+        # Coverage against the background. Each jaw's outer half only ever borders the
+        # background, so its outer edge is exact: centre row + 1/2 - the coverage above it.
+        cover = np.clip((lv.background - img) / max(lv.background - lv.jaw, 1.0), 0.0, 1.0)
+        r1 = int(round(jaws.upper_v)) - box.v0
+        r2 = int(round(jaws.lower_v)) - box.v0
+        if not (0 < r1 < split <= r2 < n - 1):
+            raise VisionError("jaw centre lines outside the tip region")
+        outer1 = r1 + 0.5 - cover[: r1 + 1].sum(axis=0)
+        outer2 = r2 - 0.5 + cover[r2:].sum(axis=0)
+        if self.p.gap_method is GapMethod.center_point:
+            if self.widths is None:
+                raise VisionError("jaw widths not measured yet")
+            w1, w2 = self.widths
+            c1, c2 = outer1 + 0.5 * w1, outer2 - 0.5 * w2
+            g = float((c2 - c1).mean()) - 0.5 * (w1 + w2)
+        else:
+            c1, c2 = outer1, outer2
+            g = float((_edge_peak(img, a2, -1) - _edge_peak(img, b1, +1)).mean())
+        # Widths: outer edge to the inner edge's coverage, valid while nothing touches the jaw.
+        cols = np.arange(roi.shape[1])
+        rows = np.arange(n)[:, None]
+        inner1 = (rows > r1) & (rows <= np.minimum(b1 + 2, split - 1)[None, :])
+        inner2 = (rows < r2) & (rows >= np.maximum(a2 - 2, split)[None, :])
+        w1 = (cover * inner1).sum(axis=0) + (r1 + 0.5 - outer1)
+        w2 = (cover * inner2).sum(axis=0) + (outer2 - (r2 - 0.5))
+        background = roi >= self.p.object_threshold
+        contact_upper = bool(np.any(~background[np.minimum(b1 + 1, n - 1), cols] & ~background[np.minimum(b1 + 2, n - 1), cols]))
+        contact_lower = bool(np.any(~background[np.maximum(a2 - 1, 0), cols] & ~background[np.maximum(a2 - 2, 0), cols]))
+        return Gap(
+            gap=g,
+            upper_centre=float(np.mean(c1)) + box.v0,
+            lower_centre=float(np.mean(c2)) + box.v0,
+            upper_width=float(w1.mean()),
+            lower_width=float(w2.mean()),
+            contact=(contact_upper, contact_lower),
+        )
+
+    def measure_widths(self, frame: np.ndarray, camera: Camera, jaws: Jaws | None = None) -> tuple[float, float]:
+        """Measure and keep the binarized jaws' widths (the paper's tip length), px."""
+        saved = self.widths
+        self.widths = (0.0, 0.0)
+        try:
+            g = self.gap(frame, camera, jaws)
+        finally:
+            self.widths = saved
+        self.widths = (g.upper_width, g.lower_width)
+        return self.widths
+
+    def plunger_front(self, frame: np.ndarray, jaws: Jaws) -> float:
+        """u of the plunger's front face between the jaws, px."""
+        v0 = int(jaws.upper_box.v1)
+        v1 = int(jaws.lower_box.v0)
+        if v1 - v0 < 3:
+            raise VisionError("no room between the jaws")
+        band = frame[v0:v1]
+        mask = (band >= self.p.jaw_core_threshold) & (band < self.p.plunger_threshold)
+        cols = np.nonzero(mask.sum(axis=0) >= 3)[0]
+        if cols.size == 0:
+            raise VisionError("plunger not found")
+        # The plunger is the run of columns starting at the image's left edge or behind the tips.
+        run_end = cols[0]
+        for c in cols[1:]:
+            if c != run_end + 1:
+                break
+            run_end = c
+        return float(run_end) + 0.5
