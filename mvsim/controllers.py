@@ -26,6 +26,7 @@ class Controller:
     """Base: ``update(e)`` returns the clamped command; ``reset()`` forgets the past."""
 
     name = "base"
+    per_sample_gains = False  # True: gains act per sample period, not per second
 
     def __init__(self, gains: PIDGains, period: float, limit: float):
         self.kp, self.ki, self.kd = gains.kp, gains.ki, gains.kd
@@ -140,6 +141,7 @@ class IncrementalPID(Controller):
     """
 
     name = "incremental_pid"
+    per_sample_gains = True
 
     def reset(self) -> None:
         super().reset()
@@ -165,16 +167,26 @@ STAGE_CHOICES = {
 
 
 def gains_for(cfg: ControllerStageConfig, sample_hz: float) -> PIDGains:
-    """The preset gains at ``sample_hz``, linear between presets, then the overrides."""
+    """The preset gains at ``sample_hz``, then the overrides.
+
+    Between presets the gains are interpolated linearly. Below them the
+    nearest preset is carried over at the same loop gain per sample (for the
+    continuous-time gains of the positional forms kp scales with the
+    frequency, ki with its square), so a slow loop stays stable; above them
+    at the same continuous-time gains (the incremental form's per-sample ki
+    scales down with the frequency), so a fast loop keeps its bandwidth.
+    """
     if not cfg.presets:
         raise ValueError("no gain presets")
     table = sorted((float(hz), g) for hz, g in cfg.presets.items())
+    per_sample = REGISTRY[cfg.name].per_sample_gains
     if sample_hz <= table[0][0]:
-        g = table[0][1]
-        base = PIDGains(g.kp, g.ki, g.kd)
+        hz0, g = table[0]
+        r = 1.0 if per_sample else sample_hz / hz0
+        base = PIDGains(g.kp * r, g.ki * r * r, g.kd)
     elif sample_hz >= table[-1][0]:
-        g = table[-1][1]
-        base = PIDGains(g.kp, g.ki, g.kd)
+        hz0, g = table[-1]
+        base = PIDGains(g.kp, g.ki * (hz0 / sample_hz if per_sample else 1.0), g.kd)
     else:
         for (h0, g0), (h1, g1) in zip(table, table[1:]):
             if h0 <= sample_hz <= h1:

@@ -26,6 +26,7 @@ from mvsim.vbfm import Calibration
 from mvsim.vision import Vision, VisionError
 
 STOP = Command()
+MIN_TIMEOUT_PERIODS = 20
 
 
 @dataclass
@@ -83,10 +84,12 @@ class Loop:
     def _run_stage(self, stage: "StageBase") -> None:
         stage.start(self)
         t0 = self.plant.time
+        # A slow loop gets at least MIN_TIMEOUT_PERIODS samples before it times out.
+        timeout = None if stage.timeout is None else max(stage.timeout, MIN_TIMEOUT_PERIODS * self.period)
         while True:
             t = self.plant.time
-            if stage.timeout is not None and t - t0 > stage.timeout + 1e-9:
-                raise StageFailure(f"timeout after {stage.timeout:g} s")
+            if timeout is not None and t - t0 > timeout + 1e-9:
+                raise StageFailure(f"timeout after {timeout:g} s")
             frame = self.render_frame()
             step = stage.step(self, frame)
             truth = self.plant.truth()
@@ -331,7 +334,8 @@ class Release(StageBase):
                 return Step(Command(jaw=cfg.release.jaw_velocity), False, measured)
             self.phase = "push"
         if self.phase == "push":
-            if plunger < jaws.front_u + cfg.release.push_beyond / res:
+            # Push until the plunger is past the tips and the images show the object free of both jaws.
+            if plunger < jaws.front_u + cfg.release.push_beyond / res or vision.object_touches_jaws(frame, jaws):
                 return Step(Command(plunger=cfg.release.plunger_velocity), False, measured)
             self.phase = "retract"
         if plunger > self.home + 1.0:

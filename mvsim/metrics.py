@@ -17,8 +17,8 @@ Definitions
   times the method's step: half a pixel for the centre-point method, whose
   centres fall on half pixels of a binarized edge pair, a pixel for
   find-peaks); force resolution = |calibration slope| x position resolution
-  (Eq. 7); gap_error_rms_um = what the simulator measured, the RMS of
-  measured - true gap about its mean over force control and hold.
+  (Eq. 7). ``gap_error`` gives what the simulator measured instead: the
+  bias and RMS of measured - true gap over force control and hold.
 - Release: detached once neither tip touches nor holds the object, for good;
   release time from the stage's start to that sample.
 """
@@ -109,8 +109,6 @@ def force_control(df: pd.DataFrame, reference: float, slope: float, resolution_m
     t = rows["t"].to_numpy()
     true = rows["true.force"].to_numpy()
     measured = rows["measured.force"].to_numpy()
-    both = pd.concat([rows, stage_rows(df, "hold")])
-    gap_err = (both["measured.gap"] - both["true.jaw_gap"]).to_numpy()
     step = resolution_m_per_px * METHOD_STEP_PX[method]
     return {
         "position_resolution_um": step * UM,
@@ -118,8 +116,16 @@ def force_control(df: pd.DataFrame, reference: float, slope: float, resolution_m
         "max_force_error_uN": float(np.max(np.abs(measured - true))) * UN,
         "settling_time_s": settling_time(t, np.abs(true - reference) <= band * reference, t[0]),
         "steady_state_error_pct": float(abs(true[_window(t, window)].mean() - reference) / reference * PCT),
-        "gap_error_rms_um": float(np.sqrt(np.mean((gap_err - gap_err.mean()) ** 2))) * UM,
     }
+
+
+def gap_error(df: pd.DataFrame) -> dict[str, Any]:
+    """What the gap measurement really achieved over force control and hold: bias and RMS about it."""
+    both = pd.concat([stage_rows(df, "force_control"), stage_rows(df, "hold")])
+    if both.empty:
+        return {}
+    err = (both["measured.gap"] - both["true.jaw_gap"]).to_numpy()
+    return {"gap_bias_um": float(err.mean()) * UM, "gap_error_rms_um": float(np.sqrt(np.mean((err - err.mean()) ** 2))) * UM}
 
 
 def hold(df: pd.DataFrame) -> dict[str, Any]:

@@ -166,6 +166,7 @@ class Plant:
         spread = rng.uniform(-obj.adhesion.variation, obj.adhesion.variation, size=2)
         self._pull_off = {side: base * (1.0 + s) for side, s in zip(_SIDES, spread)}
         self._bonds: dict[str, pymunk.SlideJoint] = {}
+        self._touched = {side: False for side in _SIDES}
 
     # -- construction ---------------------------------------------------------------------
     def _build_gripper(self) -> None:
@@ -355,11 +356,17 @@ class Plant:
         self.space.remove(self._bonds.pop(side))
 
     def _update_bonds(self) -> None:
-        """Bond each tip to the element it touches, where it has no bond yet."""
+        """Bond a tip to the element it comes into contact with.
+
+        A bond forms when a contact begins, not along a sliding contact: once
+        broken, it forms again only after the tip has let go of the object.
+        """
         for side in _SIDES:
-            if side in self._bonds:
-                continue
             touching = self._touching(self.jaws[side], self.tip_shapes[side])
+            began = bool(touching) and not self._touched[side]
+            self._touched[side] = bool(touching)
+            if side in self._bonds or not began:
+                continue
             if touching:
                 element, point = touching[0]
                 joint = pymunk.SlideJoint(self.jaws[side], element, self.jaws[side].world_to_local(point), element.world_to_local(point), 0.0, _BOND_SLACK)

@@ -28,6 +28,10 @@ from mvsim.vision import Vision
 
 
 # -- calibration ---------------------------------------------------------------------------------
+class CalibrationFailure(RuntimeError):
+    """The calibration squeeze could not be completed."""
+
+
 class Squeeze(StageBase):
     """Close at a constant jaw velocity through contact until the measured gap is short by ``squeeze``."""
 
@@ -48,22 +52,32 @@ class Squeeze(StageBase):
         return Step(Command() if done else Command(jaw=-self.velocity), done, {"gap": gap})
 
 
-def calibrate(cfg: Config, recorder: Memory | None = None) -> tuple[vbfm.Calibration, dict[str, np.ndarray], Loop]:
-    """Align, zoom, approach, then squeeze at calibration.jaw_velocity; fit true force on measured gap."""
+AUTO_POINTS = 20  # an automatic calibration slows the squeeze to get at least this many samples
+
+
+def calibrate(cfg: Config, recorder: Memory | None = None, auto: bool = False) -> tuple[vbfm.Calibration, dict[str, np.ndarray], Loop]:
+    """Align, zoom, approach, then squeeze at calibration.jaw_velocity; fit true force on measured gap.
+
+    With ``auto`` (an episode's own calibration) the squeeze is slowed where a
+    slow sample frequency would otherwise leave fewer than AUTO_POINTS samples.
+    """
     recorder = recorder or Memory()
     loop = Loop(cfg, None, recorder)
     c = cfg.calibration
     squeeze = c.squeeze * linear_squeeze_range(cfg.object)
-    stages = [GripperPosition(), CameraControl(), JawPosition(target_gap=0.0, end_gap=c.approach_gap), Squeeze(c.jaw_velocity, squeeze)]
+    velocity = min(c.jaw_velocity, squeeze * cfg.sample_hz / (2 * AUTO_POINTS)) if auto else c.jaw_velocity
+    stages = [GripperPosition(), CameraControl(), JawPosition(target_gap=0.0, end_gap=c.approach_gap), Squeeze(velocity, squeeze)]
     completed, failed, reason = loop.run(stages)
     if not completed:
-        raise RuntimeError(f"calibration failed in {failed}: {reason}")
+        raise CalibrationFailure(f"calibration failed in {failed}: {reason}")
     df = to_frame(recorder.records)
     rows = df[df["stage"] == "squeeze"]
     touching = rows[(rows["true.contact_left"] & rows["true.contact_right"]) & (rows["true.force"] > 1e-6)]
     gap = touching["measured.gap"].to_numpy()
     force = touching["true.force"].to_numpy()
-    return vbfm.fit(gap, force, c.jaw_velocity), {"gap": gap, "force": force}, loop
+    if gap.size < 3:
+        raise CalibrationFailure(f"only {gap.size} samples in the squeeze: lower calibration.jaw_velocity or raise sample_hz")
+    return vbfm.fit(gap, force, velocity), {"gap": gap, "force": force}, loop
 
 
 def run_calibration(cfg: Config, out_dir: Path) -> dict:
@@ -73,6 +87,11 @@ def run_calibration(cfg: Config, out_dir: Path) -> dict:
     recorder = Recorder(out_dir, image_policy(cfg.record.images))
     try:
         cal, pairs, loop = calibrate(cfg, recorder)
+    except CalibrationFailure as exc:
+        recorder.abort()
+        write_json_atomic(out_dir / "metrics.json", {"calibration": None, "completed": False, "failure": str(exc)})
+        print(f"calibration failed: {exc}")
+        return {}
     except Exception:
         recorder.abort()
         raise
@@ -93,7 +112,7 @@ def episode_calibration(cfg: Config, out_dir: Path) -> vbfm.Calibration:
     if spec == "paper":
         return vbfm.PAPER
     if spec == "auto":
-        cal, _, _ = calibrate(cfg)
+        cal, _, _ = calibrate(cfg, auto=True)
         write_json_atomic(out_dir / "calibration.json", {k: v for k, v in cal.to_dict().items() if k != "source"})
         return cal
     return vbfm.load(Path(spec))
@@ -113,7 +132,6 @@ def episode_metrics(cfg: Config, loop: Loop, completed: bool, failed: str | None
             "force_control": M.force_control(df, cfg.reference_force, cal.slope_N_per_m, loop.after.position_resolution, cfg.vision.gap_method.name, cfg.force_control.band, cfg.force_control.settle_time) or None,
             "hold": M.hold(df) or None,
             "release": M.release(df) or None,
-            "vbfm": {k: v for k, v in cal.to_dict().items()},
         }
     )
 
@@ -141,7 +159,14 @@ def format_summary(m: dict[str, Any]) -> str:
 
 def run_episode(cfg: Config, out_dir: Path) -> dict:
     """``task=episode``: state.mcap, images.mcap and metrics.json in the run dir."""
-    cal = episode_calibration(cfg, out_dir)
+    try:
+        cal = episode_calibration(cfg, out_dir)
+    except CalibrationFailure as exc:
+        m = {"completed": False, "failed_stage": "calibration", "failure": str(exc), "stages": {}}
+        m.update({k: None for k in ("gripper_position", "camera_control", "jaw_position", "force_control", "hold", "release")})
+        write_json_atomic(out_dir / "metrics.json", m)
+        print(format_summary(m))
+        return m
     recorder = Recorder(out_dir, image_policy(cfg.record.images))
     try:
         loop = Loop(cfg, cal, recorder)

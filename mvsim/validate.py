@@ -11,7 +11,11 @@ import math
 
 import numpy as np
 
+from pathlib import Path
+
 from mvsim.camera import Camera
+from mvsim.controllers import STAGE_CHOICES
+from mvsim.recorder import image_policy
 from mvsim.config import ActuatorConfig, Config, ConfigError
 from mvsim.geometry import GripperPose, aligned_pose, gripper_local_parts, plane_z, to_world
 
@@ -166,6 +170,24 @@ def validate(cfg: Config, closed_loop: bool = True) -> None:
     if closed_loop and problem is not None:
         raise ConfigError("camera.zoom", problem)
 
+    try:
+        image_policy(cfg.record.images)
+    except ValueError:
+        raise ConfigError("record.images", f"must be 'all', 'none' or a positive whole number n (every n-th frame) (got {cfg.record.images!r})") from None
+    for name in ("gripper", "jaw", "force"):
+        c = getattr(cfg.controller, name)
+        if c.name not in STAGE_CHOICES[name]:
+            raise ConfigError(f"controller.{name}.name", f"must be one of {', '.join(STAGE_CHOICES[name])} (got {c.name!r})")
+        if not c.presets:
+            raise ConfigError(f"controller.{name}.presets", "needs at least one sample frequency's gains")
+    if cfg.vbfm.calibration not in ("auto", "paper") and not Path(cfg.vbfm.calibration).is_file():
+        raise ConfigError("vbfm.calibration", f"must be auto, paper or an existing calibration.json (got {cfg.vbfm.calibration!r})")
+    for key, value in (("hold.duration", cfg.hold.duration), ("camera_control.duration", cfg.camera_control.duration), ("calibration.jaw_velocity", cfg.calibration.jaw_velocity), ("release.jaw_velocity", cfg.release.jaw_velocity), ("release.plunger_velocity", cfg.release.plunger_velocity)):
+        _positive(key, value)
+    if not 0 < cfg.calibration.squeeze <= 1:
+        raise ConfigError("calibration.squeeze", f"must be in (0, 1] of the linear range (got {cfg.calibration.squeeze!r})")
+    if cfg.stability.repeats < 2:
+        raise ConfigError("stability.repeats", f"must be >= 2 (got {cfg.stability.repeats})")
     for key in ("background", "object", "gripper", "plunger"):
         v = getattr(cfg.scene, key)
         if not 0 <= v <= 255:

@@ -325,6 +325,20 @@ class Vision:
         self.widths = (g.upper_width, g.lower_width)
         return self.widths
 
+    def object_touches_jaws(self, frame: np.ndarray, jaws: Jaws) -> bool:
+        """Whether object-grey pixels lie within 2 px of either jaw (no background between)."""
+        h, w = frame.shape
+        for box in (jaws.upper_box, jaws.lower_box):
+            b = box.grow(8, frame.shape)
+            roi = frame[b.v0:b.v1, b.u0:b.u1]
+            jaw = cv2.dilate((roi < self.p.jaw_threshold).astype(np.uint8), np.ones((5, 5), np.uint8))
+            obj = (roi >= self.p.plunger_threshold) & (roi < self.p.object_threshold)
+            # The jaw's own anti-aliased rim is object-grey too: look past a 1 px ring of it.
+            rim = cv2.dilate((roi < self.p.jaw_threshold).astype(np.uint8), np.ones((3, 3), np.uint8))
+            if np.count_nonzero(obj & (jaw > 0) & (rim == 0)) > 3:
+                return True
+        return False
+
     def plunger_front(self, frame: np.ndarray, jaws: Jaws) -> float:
         """u of the plunger's front face between the jaws, px."""
         v0 = int(jaws.upper_box.v1)

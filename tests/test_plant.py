@@ -84,7 +84,7 @@ def _grasp_then_open(seed: int):
     plant = make_plant(c, seed)
     for _ in range(120):  # squeeze to ~65 uN with a P law on the true force
         t = plant.truth()
-        plant.step(Command(jaw=-min(max(5.0 * (65e-6 - t.mean_force), -0.5e-3), 0.5e-3) if any(t.contact) else -0.5e-3))
+        plant.step(Command(jaw=-min(max(5.0 * (65e-6 - t.mean_force), -0.2e-3), 0.2e-3) if any(t.contact) else -0.1e-3))
     held = plant.truth()
     for _ in range(30):
         t = plant.truth()
@@ -125,7 +125,7 @@ def test_without_adhesion_the_object_stays_between_the_jaws():
     plant = make_plant(c)
     for _ in range(90):
         t = plant.truth()
-        plant.step(Command(jaw=-min(max(5.0 * (65e-6 - t.mean_force), -0.5e-3), 0.5e-3) if any(t.contact) else -0.5e-3))
+        plant.step(Command(jaw=-min(max(5.0 * (65e-6 - t.mean_force), -0.2e-3), 0.2e-3) if any(t.contact) else -0.1e-3))
     for _ in range(30):
         plant.step(Command(jaw=1.5e-3))
     t = plant.truth()
