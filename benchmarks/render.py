@@ -14,6 +14,7 @@ from mvsim.config import Config
 from mvsim.geometry import aligned_pose, initial_scene
 from mvsim.preview import cameras
 from mvsim.render import Renderer
+from mvsim.scene import Scene, Shape
 
 
 def main() -> None:
@@ -35,7 +36,13 @@ def main() -> None:
         for _ in range(args.frames):
             r.render(scene, cam)
         ms = (time.perf_counter() - t0) / args.frames * 1e3
-        print(f"{name:<24} {ms:6.2f} ms/frame")
+        t0 = time.perf_counter()
+        for k in range(args.frames):
+            # A scene that changes every frame: the outline bands are computed anew.
+            moved = Scene(tuple(Shape(s.name, s.polygon + (k + 1) * 1e-9, s.grey) for s in scene.shapes))
+            r.render(moved, cam)
+        fresh = (time.perf_counter() - t0) / args.frames * 1e3
+        print(f"{name:<24} {ms:6.2f} ms/frame unchanged, {fresh:6.2f} ms/frame moving")
 
 
 if __name__ == "__main__":

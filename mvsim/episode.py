@@ -247,7 +247,7 @@ class JawPosition(StageBase):
             loop.object_length = vision.object_length(frame, lv) * res
             loop.length_measurements += 1
             vision.measure_widths(frame, cam, jaws)
-        gap = vision.gap(frame, cam, jaws)
+        gap = vision.gap(frame, cam, jaws, lv)
         g2 = gap.gap * res
         g1 = 0.5 * (g2 - loop.object_length)
         measured = {"gap": g2, "g1": g1, "object_length": loop.object_length, "contact_upper": gap.contact[0], "contact_lower": gap.contact[1]}
@@ -263,7 +263,7 @@ class _ForceLoop(StageBase):
     def measure(self, loop: Loop, frame: np.ndarray) -> tuple[float, dict[str, Any]]:
         cam, vision = loop.camera, loop.vision
         lv = vision.levels(frame)
-        gap = vision.gap(frame, cam, vision.find_jaws(frame, lv))
+        gap = vision.gap(frame, cam, vision.find_jaws(frame, lv), lv)
         g2 = gap.gap * cam.position_resolution
         force = loop.calibration.force(g2)
         return force, {"gap": g2, "force": force, "contact_upper": gap.contact[0], "contact_lower": gap.contact[1]}
@@ -328,7 +328,7 @@ class Release(StageBase):
         if self.home is None:
             self.home = plunger
         if self.phase == "open":
-            g2 = vision.gap(frame, cam, jaws).gap * res
+            g2 = vision.gap(frame, cam, jaws, lv).gap * res
             measured["gap"] = g2
             if g2 < loop.object_length + cfg.release.opening:
                 return Step(Command(jaw=cfg.release.jaw_velocity), False, measured)

@@ -344,6 +344,8 @@ class Plant:
         limit = self.obj.adhesion.range / LENGTH
         saturated = []
         for side, bond in list(self._bonds.items()):
+            if bond.impulse == 0.0:
+                continue  # slack: within its free length, so not stretched anywhere near the range
             stretch = (bond.a.local_to_world(bond.anchor_a) - bond.b.local_to_world(bond.anchor_b)).length
             if stretch > limit:
                 self._remove_bond(side)

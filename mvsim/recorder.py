@@ -85,12 +85,14 @@ class Recorder(Memory):
         self._frames = 0
         self._ctx = foxglove.Context()
         options = MCAPWriteOptions(compression=MCAPCompression.Zstd, compression_level=1)
+        # Frames go through LZ4: three times faster than zstd here, at about twice the size.
+        image_options = MCAPWriteOptions(compression=MCAPCompression.Lz4)
         self._tmp = {name: self.run_dir / f".{name}.tmp" for name in ("state.mcap", "images.mcap") if name == "state.mcap" or every}
         for tmp in self._tmp.values():
             tmp.unlink(missing_ok=True)
         self._state_writer = foxglove.open_mcap(self._tmp["state.mcap"], context=self._ctx, writer_options=options, channel_filter=lambda ch: ch.topic != IMAGE_TOPIC)
         self._image_writer = (
-            foxglove.open_mcap(self._tmp["images.mcap"], context=self._ctx, writer_options=options, channel_filter=lambda ch: ch.topic == IMAGE_TOPIC) if every else None
+            foxglove.open_mcap(self._tmp["images.mcap"], context=self._ctx, writer_options=image_options, channel_filter=lambda ch: ch.topic == IMAGE_TOPIC) if every else None
         )
         schema = foxglove.Schema(name="mvsim.State", encoding="jsonschema", data=json.dumps(STATE_SCHEMA).encode())
         self._state = foxglove.Channel(STATE_TOPIC, schema=schema, message_encoding="json", context=self._ctx)

@@ -9,6 +9,8 @@ filled by OpenCV; only a thin band along each outline is evaluated in numpy.
 
 from __future__ import annotations
 
+import math
+
 import cv2
 import numpy as np
 
@@ -16,6 +18,9 @@ from mvsim.camera import Camera
 from mvsim.scene import Scene
 
 _SHIFT = 8  # fractional bits OpenCV uses for vertex coordinates
+# An outline that moved by at most this (px) since the last frame reuses that frame's edge band:
+# an edge shift of 1e-3 px changes an edge pixel by 0.2 grey levels at most, below one level.
+REUSE_TOLERANCE_PX = 1e-3
 _SCALE = float(1 << _SHIFT)
 
 
@@ -86,6 +91,7 @@ class Renderer:
         # frame drew into are converted and then restored.
         self._canvas = np.full((h, w), self._grey, dtype=np.float32)
         self._labels = np.zeros((h, w), dtype=np.uint16)  # scratch, all zero between draws
+        self._bands: dict[str, tuple] = {}  # shape name -> its last outline's band, reused while unchanged
 
     def render(self, scene: Scene, camera: Camera) -> np.ndarray:
         """The mono8 frame (h, w) of ``scene`` as ``camera`` sees it."""
@@ -95,7 +101,7 @@ class Renderer:
         w, h = self.resolution
         boxes = []
         for shape in scene.shapes:
-            box = self._draw(canvas, camera.project(shape.polygon), float(shape.grey))
+            box = self._draw(canvas, camera.project(shape.polygon), float(shape.grey), shape.name)
             if box is not None:
                 boxes.append(box)
         if self.blur_sigma > 0 and boxes:
@@ -113,12 +119,13 @@ class Renderer:
         else:
             frame = self._blank.copy()
             for x0, y0, x1, y1 in boxes:
-                frame[y0:y1, x0:x1] = _to_mono8(canvas[y0:y1, x0:x1])
+                # Without noise every value is a blend of grey levels in [0, 255]: round only.
+                frame[y0:y1, x0:x1] = cv2.convertScaleAbs(canvas[y0:y1, x0:x1])
         for x0, y0, x1, y1 in boxes:
             canvas[y0:y1, x0:x1] = self._grey
         return frame
 
-    def _draw(self, img: np.ndarray, uv: np.ndarray, grey: float):
+    def _draw(self, img: np.ndarray, uv: np.ndarray, grey: float, shape_id: str = ""):
         """Composite one polygon (vertices in px) onto ``img``; returns its pixel box."""
         h, w = img.shape
         x0 = max(int(np.floor(uv[:, 0].min())) - 2, 0)
@@ -128,11 +135,30 @@ class Renderer:
         if x0 >= x1 or y0 >= y1:
             return None
         if _is_pixel_aligned_box(uv):
-            # Separable exact pixel-area coverage of a box aligned with the pixel grid.
-            cx = _interval_cover(np.arange(x0, x1), uv[:, 0].min(), uv[:, 0].max())
-            cy = _interval_cover(np.arange(y0, y1), uv[:, 1].min(), uv[:, 1].max())
+            # Separable exact pixel-area coverage of a box aligned with the pixel grid: the
+            # fully covered core is filled, the partial rim rows and columns blended.
+            cx = _interval_cover(np.arange(x0, x1), uv[:, 0].min(), uv[:, 0].max()).astype(np.float32)
+            cy = _interval_cover(np.arange(y0, y1), uv[:, 1].min(), uv[:, 1].max()).astype(np.float32)
+            fx, fy = np.nonzero(cx >= 1.0)[0], np.nonzero(cy >= 1.0)[0]
             roi = img[y0:y1, x0:x1]
-            roi += np.outer(cy, cx).astype(np.float32) * (np.float32(grey) - roi)
+            g = np.float32(grey)
+            if fx.size and fy.size:
+                a, b, c, d = fy[0], fy[-1] + 1, fx[0], fx[-1] + 1
+                roi[a:b, c:d] = g
+                for rows, cols in ((slice(0, a), slice(None)), (slice(b, None), slice(None)), (slice(a, b), slice(0, c)), (slice(a, b), slice(d, None))):
+                    part = roi[rows, cols]
+                    if part.size:
+                        part += np.outer(cy[rows], cx[cols]) * (g - part)
+            else:
+                roi += np.outer(cy, cx) * (g - roi)
+            return (x0, y0, x1, y1)
+        cached = self._bands.get(shape_id)
+        if cached is not None and cached[0] == grey and cached[1].shape == uv.shape and np.abs(cached[1] - uv).max() <= REUSE_TOLERANCE_PX:
+            # Same outline in the image as last frame: reuse its band.
+            _, _, pts, bx, by, cover = cached
+            under = img[by, bx]
+            cv2.fillPoly(img, [pts], grey, cv2.LINE_8, _SHIFT)
+            img[by, bx] = under + cover * (np.float32(grey) - under)
             return (x0, y0, x1, y1)
         pts = np.rint(uv * _SCALE).astype(np.int32)
         labels = self._labels
@@ -150,9 +176,40 @@ class Renderer:
         under = img[by, bx]
         cv2.fillPoly(img, [pts], grey, cv2.LINE_8, _SHIFT)
         centres = np.stack([bx, by], axis=1).astype(float)
-        cover = np.clip(0.5 - _band_signed_distance(centres, seg, uv), 0.0, 1.0).astype(np.float32)
+        sd = _smooth_signed_distance(centres, seg, uv) if _is_smooth(uv) else _band_signed_distance(centres, seg, uv)
+        cover = np.clip(0.5 - sd, 0.0, 1.0).astype(np.float32)
         img[by, bx] = under + cover * (np.float32(grey) - under)
+        self._bands[shape_id] = (grey, uv.copy(), pts, bx, by, cover)
         return (x0, y0, x1, y1)
+
+
+_SMOOTH_TURN = math.radians(8.0)
+
+
+def _is_smooth(poly: np.ndarray) -> bool:
+    """A convex-ish outline turning by less than 8 degrees at every vertex (the object's)."""
+    if poly.shape[0] < 12:
+        return False
+    e = np.roll(poly, -1, axis=0) - poly
+    a = np.arctan2(e[:, 1], e[:, 0])
+    turn = np.abs((np.diff(np.concatenate([a, a[:1]])) + np.pi) % (2 * np.pi) - np.pi)
+    return bool(turn.max() < _SMOOTH_TURN)
+
+
+def _smooth_signed_distance(px: np.ndarray, seg: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """Signed distance to the line of each point's own segment (< 0 inside).
+
+    Where the outline turns by only a few degrees per vertex this equals the
+    distance to the polygon to within d * turn^2, far below a grey level.
+    """
+    nxt = np.roll(poly, -1, axis=0)
+    ex, ey = nxt[:, 0] - poly[:, 0], nxt[:, 1] - poly[:, 1]
+    length = np.maximum(np.hypot(ex, ey), 1e-12)
+    area2 = float(np.dot(poly[:, 0], nxt[:, 1]) - np.dot(nxt[:, 0], poly[:, 1]))
+    orient = 1.0 if area2 > 0 else -1.0
+    nx, ny = orient * ey / length, -orient * ex / length  # outward normals
+    c = nx * poly[:, 0] + ny * poly[:, 1]
+    return nx[seg] * px[:, 0] + ny[seg] * px[:, 1] - c[seg]
 
 
 def _to_mono8(values: np.ndarray) -> np.ndarray:

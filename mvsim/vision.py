@@ -104,8 +104,13 @@ def _edge_peak(img: np.ndarray, row: np.ndarray, sign: int) -> np.ndarray:
     return start + k + np.clip(offset, -0.5, 0.5) + 0.5
 
 
-def _median(values: np.ndarray, default: float) -> float:
-    return float(np.median(values)) if values.size else default
+def _hist_median(hist: np.ndarray, lo: int, hi: int, default: float) -> float:
+    """Median grey level of the histogram's bins lo..hi-1."""
+    part = hist[lo:hi]
+    total = int(part.sum())
+    if total == 0:
+        return default
+    return float(lo + int(np.searchsorted(np.cumsum(part), (total + 1) / 2.0)))
 
 
 class Vision:
@@ -127,13 +132,14 @@ class Vision:
 
     # -- grey levels and blobs --------------------------------------------------------------
     def levels(self, frame: np.ndarray) -> Levels:
-        """Background, object and jaw grey levels from a sparse sample of the frame."""
-        sub = frame[::7, ::7]
+        """Background, object and jaw grey levels: medians of their grey ranges in a sparse sample."""
+        hist = np.bincount(frame[::7, ::7].ravel(), minlength=256)
         p = self.p
-        bg = _median(sub[sub >= p.object_threshold], 255.0)
-        obj = _median(sub[(sub >= p.plunger_threshold) & (sub < p.object_threshold)], p.object_threshold)
-        jaw = _median(sub[sub < p.jaw_core_threshold], 0.0)
-        return Levels(bg, obj, jaw)
+        return Levels(
+            _hist_median(hist, p.object_threshold, 256, 255.0),
+            _hist_median(hist, p.plunger_threshold, p.object_threshold, float(p.object_threshold)),
+            _hist_median(hist, 0, p.jaw_core_threshold, 0.0),
+        )
 
     def _blobs(self, mask: np.ndarray) -> list[tuple[int, Box]]:
         """(area, box at full resolution) of the connected parts of a decimated mask."""
@@ -210,34 +216,34 @@ class Vision:
         a, b = blobs[0][1], blobs[1][1]
         upper, lower = (a, b) if a.v0 < b.v0 else (b, a)
         span = max(lv.background - lv.jaw, 1.0)
-        fronts, centres = [], []
+        grow = 3 * d
+        tip_px = self._tip_px_cache or 4.0 * grow
+        fronts, boxes = [], []
         for box in (upper, lower):
-            box = box.grow(3 * d, frame.shape)
-            roi = frame[box.v0:box.v1, box.u0:box.u1].astype(np.float32)
-            cover = np.clip((lv.background - roi) / span, 0.0, 1.0)
-            rows = np.nonzero(cover.max(axis=1) > 0.99)[0]
+            box = box.grow(grow, frame.shape)
+            boxes.append(box)
+            # Front edge: near the coarse box's end only, from the rows' coverage.
+            u0 = max(box.u1 - 3 * grow, box.u0)
+            cover = np.clip((lv.background - frame[box.v0:box.v1, u0:box.u1].astype(np.float32)) / span, 0.0, 1.0)
+            rows = np.nonzero(cover[:, 0] > 0.99)[0]
             if rows.size < 3:
                 raise VisionError("jaw too thin to measure")
-            core = rows[1:-1]
-            # Front edge: columns up to the last full one plus the partial coverage beyond it.
-            prof = cover[core].mean(axis=0)
+            prof = cover[rows[1:-1]].mean(axis=0)
             full = np.nonzero(prof > 0.999)[0]
             if full.size == 0:
                 raise VisionError("jaw front not found")
             last = int(full.max())
-            front = box.u0 + last + 0.5 + float(prof[last + 1:].sum())
-            fronts.append(front)
-            centres.append((box, cover))
+            fronts.append(u0 + last + 0.5 + float(prof[last + 1:].sum()))
         front_u = float(np.mean(fronts))
         vs = []
-        for box, cover in centres:
+        for box in boxes:
             # Centre line over the tip's columns, from the column coverage.
-            c0 = max(int(front_u - 0.8 * self._tip_px_cache) - box.u0, 0) if self._tip_px_cache else 0
-            c1 = max(int(front_u) - 2 - box.u0, c0 + 1)
-            block = cover[:, c0:c1]
-            v = np.arange(box.v0, box.v1, dtype=np.float64)[:, None]
-            vs.append(float(((block * v).sum(axis=0) / np.maximum(block.sum(axis=0), 1e-9)).mean()))
-        return Jaws(front_u, vs[0], vs[1], upper.grow(3 * d, frame.shape), lower.grow(3 * d, frame.shape))
+            c0 = max(int(front_u - 0.8 * tip_px), box.u0)
+            c1 = max(int(front_u) - 2, c0 + 1)
+            block = np.clip((lv.background - frame[box.v0:box.v1, c0:c1].astype(np.float32)) / span, 0.0, 1.0)
+            v = np.arange(box.v0, box.v1, dtype=np.float64)
+            vs.append(float(((v @ block) / np.maximum(block.sum(axis=0), 1e-9)).mean()))
+        return Jaws(front_u, vs[0], vs[1], boxes[0], boxes[1])
 
     _tip_px_cache: float = 0.0
 
@@ -261,15 +267,15 @@ class Vision:
         split = int(round(0.5 * (jaws.upper_v + jaws.lower_v))) - v0
         return Box(max(u0, 0), v0, min(u1, frame.shape[1]), v1), split
 
-    def gap(self, frame: np.ndarray, camera: Camera, jaws: Jaws | None = None) -> Gap:
+    def gap(self, frame: np.ndarray, camera: Camera, jaws: Jaws | None = None, lv: Levels | None = None) -> Gap:
         """Gap between the jaws' inner faces by the configured method, px."""
-        jaws = jaws or self.find_jaws(frame)
+        lv = lv or self.levels(frame)
+        jaws = jaws or self.find_jaws(frame, lv)
         box, split = self.tip_region(frame, camera, jaws)
         roi = np.ascontiguousarray(frame[box.v0:box.v1, box.u0:box.u1])
         if self.p.filter_size > 1:
             roi = cv2.medianBlur(roi, self.p.filter_size)
         img = roi.astype(np.float32)
-        lv = self.levels(frame)
         jaw = img < self.p.jaw_threshold  # binarized jaws
         n = jaw.shape[0]
         top, bottom = jaw[:split], jaw[split:]

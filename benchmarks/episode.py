@@ -1,0 +1,85 @@
+"""Real-time factor of the default episode, in-process, with images recorded.
+
+    python benchmarks/episode.py [--sample-hz 30] [overrides ...]
+
+Prints simulated s / wall s for the episode loop and the cost per control
+period split into physics, render, vision, control and recording. The split
+wraps the loop's parts with timers here, outside the library.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from collections import defaultdict
+from pathlib import Path
+
+from hydra import compose, initialize_config_module
+
+from mvsim import vbfm
+from mvsim.cli import build_config
+from mvsim.episode import Loop, episode_stages
+from mvsim.recorder import Recorder, image_policy
+from mvsim.tasks import calibrate
+
+COST = defaultdict(float)
+
+
+def timed(name, fn):
+    def wrapper(*args, **kwargs):
+        t0 = time.perf_counter()
+        try:
+            return fn(*args, **kwargs)
+        finally:
+            COST[name] += time.perf_counter() - t0
+
+    return wrapper
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("overrides", nargs="*")
+    args = parser.parse_args()
+    with initialize_config_module(config_module="mvsim.conf", version_base="1.3"):
+        cfg = build_config(compose(config_name="config", overrides=args.overrides))
+    t0 = time.perf_counter()
+    cal = calibrate(cfg, auto=True)[0] if cfg.vbfm.calibration == "auto" else vbfm.PAPER
+    cal_wall = time.perf_counter() - t0
+    with tempfile.TemporaryDirectory() as tmp:
+        recorder = Recorder(Path(tmp), image_policy(cfg.record.images))
+        loop = Loop(cfg, cal, recorder)
+        plant, vision = loop.plant, loop.vision
+        plant.step = timed("physics", plant.step)
+        plant.truth = timed("physics", plant.truth)
+        loop.render_frame = timed("render", loop.render_frame)
+        for name in ("levels", "object_centre", "object_length", "find_jaws", "gap", "measure_widths", "plunger_front", "object_touches_jaws"):
+            setattr(vision, name, timed("vision", getattr(vision, name)))
+        recorder.frame = timed("recording", recorder.frame)
+        recorder.state = timed("recording", recorder.state)
+        stages = episode_stages()
+        for stage in stages:
+            stage.step = timed("stage", stage.step)
+        t0 = time.perf_counter()
+        completed, failed, reason = loop.run(stages, cfg.stop_after)
+        wall = time.perf_counter() - t0
+        close0 = time.perf_counter()
+        recorder.close({})
+        COST["recording"] += time.perf_counter() - close0
+        wall += time.perf_counter() - close0
+        sizes = {p.name: p.stat().st_size for p in Path(tmp).glob("*.mcap")}
+    periods = len(recorder.records)
+    sim = plant.time
+    COST["control"] = COST.pop("stage") - COST["vision"]
+    print(f"episode: {sim:.2f} s simulated in {wall:.2f} s wall at {cfg.sample_hz:g} Hz: real-time factor {sim / wall:.1f}x  (completed: {completed})")
+    print(f"calibration first: {cal_wall:.2f} s wall")
+    print(f"per control period ({periods} periods, {plant.substeps} physics substeps each):")
+    for name in ("physics", "render", "vision", "control", "recording"):
+        print(f"  {name:<10} {COST[name] / periods * 1e3:7.3f} ms")
+    other = wall - sum(COST[n] for n in ("physics", "render", "vision", "control", "recording"))
+    print(f"  {'other':<10} {other / periods * 1e3:7.3f} ms")
+    print("files: " + ", ".join(f"{k} {v / 1e6:.2f} MB" for k, v in sorted(sizes.items())))
+
+
+if __name__ == "__main__":
+    main()

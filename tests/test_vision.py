@@ -1,0 +1,106 @@
+import numpy as np
+import pytest
+
+from mvsim.camera import Camera
+from mvsim.config import Config, GapMethod
+from mvsim.geometry import GripperPose, aligned_pose, initial_scene, plane_z, tips_centre
+from mvsim.render import Renderer
+from mvsim.vision import Vision, VisionError
+
+
+@pytest.fixture
+def setup():
+    c = Config()
+    before = Camera.from_config(c.camera, plane_z(c.gripper))
+    after = before.zoomed(c.camera.zoom.focal_length, c.camera.zoom.distance)
+    renderer = Renderer(before.resolution, c.scene.background, 0, 0, np.random.default_rng(0))
+    return c, before, after, renderer
+
+
+def _frame(c, renderer, camera, pose=None):
+    return renderer.render(initial_scene(c.gripper, c.object, c.scene, pose), camera)
+
+
+def test_object_and_tips_centres_in_the_initial_view(setup):
+    c, before, _, r = setup
+    v = Vision(c.vision, c.gripper)
+    frame = _frame(c, r, before)
+    ou, ov, area = v.object_centre(frame)
+    true = before.project(np.array([c.object.position[:2]]))[0]
+    assert abs(ou - true[0]) < 0.02 and abs(ov - true[1]) < 0.02
+    assert area == pytest.approx(np.pi * (c.object.diameter / 2 / before.position_resolution) ** 2, rel=0.01)
+    jaws = v.find_jaws(frame)
+    pose = GripperPose(c.gripper.position[0], c.gripper.position[1], 0.0, c.gripper.jaw_gap, 0.0)
+    tu, tv = jaws.tips_centre(c.gripper.tip_length / before.position_resolution)
+    ttrue = before.project(tips_centre(c.gripper, pose)[None])[0]
+    assert abs(tu - ttrue[0]) < 0.05 and abs(tv - ttrue[1]) < 0.05
+
+
+def test_object_length_in_the_zoomed_view(setup):
+    c, _, after, r = setup
+    v = Vision(c.vision, c.gripper)
+    frame = _frame(c, r, after, aligned_pose(c.gripper, c.object))
+    assert v.object_length(frame) * after.position_resolution == pytest.approx(c.object.diameter, abs=0.05e-6)
+
+
+@pytest.mark.parametrize("method,tolerance_px", [(GapMethod.center_point, 0.03), (GapMethod.find_peaks, 0.7)])
+def test_gap_methods_are_sub_pixel(setup, method, tolerance_px):
+    c, _, after, r = setup
+    c.vision.gap_method = method
+    v = Vision(c.vision, c.gripper)
+    base = aligned_pose(c.gripper, c.object)
+    v.measure_widths(_frame(c, r, after, base), after)
+    errors = []
+    for gap in np.linspace(0.30e-3, 0.301e-3, 9):
+        frame = _frame(c, r, after, GripperPose(base.x, base.y, 0.0, gap, 0.0))
+        errors.append(v.gap(frame, after).gap - 2 * gap / after.position_resolution)
+    errors = np.array(errors)
+    assert np.abs(errors).max() < tolerance_px
+    # Sub-pixel: a tenth of a pixel of jaw motion shows in the measurement.
+    assert np.ptp(errors + 2 * np.linspace(0.30e-3, 0.301e-3, 9) / after.position_resolution) > 0.5
+
+
+def test_centre_point_method_is_finer_than_find_peaks(setup):
+    c, _, after, r = setup
+    spreads = {}
+    for method in GapMethod:
+        c.vision.gap_method = method
+        v = Vision(c.vision, c.gripper)
+        base = aligned_pose(c.gripper, c.object)
+        v.measure_widths(_frame(c, r, after, base), after)
+        gaps = np.linspace(0.30e-3, 0.3012e-3, 13)
+        e = [v.gap(_frame(c, r, after, GripperPose(base.x, base.y, 0.0, g, 0.0)), after).gap - 2 * g / after.position_resolution for g in gaps]
+        spreads[method] = np.std(e)
+    assert spreads[GapMethod.center_point] * 2 <= spreads[GapMethod.find_peaks]
+
+
+def test_contact_is_seen_only_when_the_tips_touch(setup):
+    c, _, after, r = setup
+    v = Vision(c.vision, c.gripper)
+    base = aligned_pose(c.gripper, c.object)
+    v.measure_widths(_frame(c, r, after, base), after)
+    radius = c.object.diameter / 2
+    far = v.gap(_frame(c, r, after, GripperPose(base.x, base.y, 0.0, radius + 3e-6, 0.0)), after)
+    near = v.gap(_frame(c, r, after, GripperPose(base.x, base.y, 0.0, radius + 0.2e-6, 0.0)), after)
+    assert far.contact == (False, False)
+    assert near.contact == (True, True)
+
+
+def test_missing_object_raises(setup):
+    c, before, _, r = setup
+    v = Vision(c.vision, c.gripper)
+    blank = np.full((1000, 1000), 220, np.uint8)
+    with pytest.raises(VisionError):
+        v.object_centre(blank)
+    with pytest.raises(VisionError):
+        v.find_jaws(blank)
+
+
+def test_plunger_front(setup):
+    c, _, after, r = setup
+    v = Vision(c.vision, c.gripper)
+    base = aligned_pose(c.gripper, c.object)
+    frame = _frame(c, r, after, base)
+    front_x = base.x + c.gripper.reach - c.gripper.plunger_setback
+    u = after.project(np.array([[front_x, base.y]]))[0][0]
+    assert v.plunger_front(frame, v.find_jaws(frame)) == pytest.approx(u, abs=1.0)
