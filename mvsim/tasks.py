@@ -186,10 +186,10 @@ def run_stability(cfg: Config, out_dir: Path) -> dict:
     """``task=stability``: repeated measurements of one noisy scene (paper Fig. 9).
 
     The scene is the zoomed view after alignment, jaws open. Methods:
-    ``original`` thresholds the whole unfiltered frame and takes the object's
-    extent in its centre column; ``new`` crops, filters and measures the
-    object length as the closed loop does; ``center_point`` and
-    ``find_peaks`` measure the gap between the open jaws.
+    ``original`` thresholds the whole unfiltered frame and counts the object's
+    pixels in its centre column (the first generation); ``new`` crops,
+    filters, binarizes and refines the ends as the closed loop does;
+    ``center_point`` and ``find_peaks`` measure the gap between the open jaws.
     """
     before_cam, after_cam = Loop(cfg, None, Memory()).before, None
     after_cam = before_cam.zoomed(cfg.camera.zoom.focal_length, cfg.camera.zoom.distance)
@@ -203,8 +203,8 @@ def run_stability(cfg: Config, out_dir: Path) -> dict:
     visions[GapMethod.center_point].measure_widths(clean_frame, after_cam)
     for _ in range(cfg.stability.repeats):
         frame = renderer.render(scene, after_cam)
-        series["original"].append(original_length(frame, cfg.vision.object_threshold) * res)
         vision = visions[GapMethod.center_point]
+        series["original"].append(vision.object_length_threshold(frame) * res)
         series["new"].append(vision.object_length(frame) * res)
         for method in GapMethod:
             series[method.name].append(visions[method].gap(frame, after_cam).gap * res)
@@ -214,15 +214,3 @@ def run_stability(cfg: Config, out_dir: Path) -> dict:
     for name, s in stats.items():
         print(f"{name:<13} mean {s['mean_um']:9.3f} um  std {s['std_um']:7.3f}  min {s['min_um']:9.3f}  max {s['max_um']:9.3f}")
     return result
-
-
-def original_length(frame: np.ndarray, threshold: int) -> float:
-    """The original generation's length: thresholded whole frame, extent of the centre column, px."""
-    mask = frame < threshold
-    cols = np.nonzero(mask.any(axis=0))[0]
-    if cols.size == 0:
-        return float("nan")
-    rows_any = mask.sum(axis=0)
-    col = int(np.argmax(rows_any))
-    rows = np.nonzero(mask[:, col])[0]
-    return float(rows.max() - rows.min() + 1)

@@ -188,21 +188,48 @@ class Vision:
         return (u, v, total)
 
     def object_length(self, frame: np.ndarray, lv: Levels | None = None) -> float:
-        """The object's extent along v (the squeeze axis) through its centre, px."""
+        """The object's extent along v (the squeeze axis) through its centre, px.
+
+        Crop to the object, median-filter and binarize it to find its run in
+        the centre column; then place each end to a fraction of a pixel from the
+        filtered coverage of the 7 pixels around it (unclipped, so noise averages out).
+        """
         lv = lv or self.levels(frame)
         box = self.find_object(frame)
-        w = self._object_weights(frame, box, lv)
-        cols = w.sum(axis=0)
-        total = float(cols.sum())
-        if total <= 0:
-            raise VisionError("object not found")
-        uc = float(cols @ np.arange(box.u0, box.u1)) / total
-        i = int(math.floor(uc)) - box.u0
-        f = uc - math.floor(uc)
-        if not 0 <= i < cols.size - 1:
-            raise VisionError("object centre outside its box")
-        # A chord through the centre: interpolate the two nearest columns.
-        return float((1 - f) * cols[i] + f * cols[i + 1])
+        u, v, _ = self.object_centre(frame, lv)
+        crop = np.ascontiguousarray(frame[box.v0:box.v1, box.u0:box.u1])
+        if self.p.filter_size > 1:
+            crop = cv2.medianBlur(crop, self.p.filter_size)
+        col = int(round(u)) - box.u0
+        row = int(round(v)) - box.v0
+        inside = (crop[:, col] >= self.p.plunger_threshold) & (crop[:, col] < self.p.object_threshold)
+        if not inside[row]:
+            raise VisionError("object centre not inside the object")
+        outside = np.nonzero(~inside)[0]
+        above, below = outside[outside < row], outside[outside > row]
+        if above.size == 0 or below.size == 0:
+            raise VisionError("object touches the crop's edge")
+        a, b = int(above[-1]) + 1, int(below[0]) - 1  # first and last object row
+        raw = (lv.background - crop[:, col].astype(np.float64)) / max(lv.background - lv.object, 1.0)
+        k = 3
+        if a - k < 0 or b + k >= raw.size:
+            raise VisionError("object too close to the crop's edge")
+        top = a + k + 0.5 - raw[a - k : a + k + 1].sum()
+        bottom = b - k - 0.5 + raw[b - k : b + k + 1].sum()
+        return float(bottom - top)
+
+    def object_length_threshold(self, frame: np.ndarray) -> float:
+        """The original generation's length: the whole raw frame thresholded, no crop or filter,
+        the object's run through the centre in the centre column, whole pixels."""
+        u, v, _ = self.object_centre(frame)
+        col = frame[:, int(round(u))]
+        inside = (col >= self.p.plunger_threshold) & (col < self.p.object_threshold)
+        row = int(round(v))
+        outside = np.nonzero(~inside)[0]
+        above, below = outside[outside < row], outside[outside > row]
+        if not inside[row] or above.size == 0 or below.size == 0:
+            raise VisionError("object not found in its centre column")
+        return float(below[0] - above[-1] - 1)
 
     # -- jaws -------------------------------------------------------------------------------
     def find_jaws(self, frame: np.ndarray, lv: Levels | None = None) -> Jaws:
@@ -225,15 +252,15 @@ class Vision:
             # Front edge: near the coarse box's end only, from the rows' coverage.
             u0 = max(box.u1 - 3 * grow, box.u0)
             cover = np.clip((lv.background - frame[box.v0:box.v1, u0:box.u1].astype(np.float32)) / span, 0.0, 1.0)
-            rows = np.nonzero(cover[:, 0] > 0.99)[0]
+            rows = np.nonzero(cover[:, 0] > 0.8)[0]
             if rows.size < 3:
                 raise VisionError("jaw too thin to measure")
             prof = cover[rows[1:-1]].mean(axis=0)
-            full = np.nonzero(prof > 0.999)[0]
-            if full.size == 0:
+            if prof[0] < 0.9 or prof[-1] > 0.1:
                 raise VisionError("jaw front not found")
-            last = int(full.max())
-            fronts.append(u0 + last + 0.5 + float(prof[last + 1:].sum()))
+            # The window starts inside the bar and ends past its front: the covered length
+            # is the sum of the column coverage (noise averages out).
+            fronts.append(u0 - 0.5 + float(prof.sum()))
         front_u = float(np.mean(fronts))
         vs = []
         for box in boxes:
