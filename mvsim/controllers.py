@@ -75,11 +75,14 @@ class PositionalPID(Controller):
         saturated = abs(self.output) >= self.limit and error * self.output > 0
         return not saturated
 
+    def _derivative(self, raw: float) -> float:
+        return raw
+
     def update(self, error: float) -> float:
         T = self.period
         if self._integrate(error):
             self.integral += error * T
-        de = 0.0 if self.previous is None else (error - self.previous) / T
+        de = self._derivative(0.0 if self.previous is None else (error - self.previous) / T)
         self.previous = error
         self.components = Components(self.kp * error, self.ki * self.integral, self.kd * de)
         self.output = self._clamp(self.components.p + self.components.i + self.components.d)
@@ -117,16 +120,9 @@ class ImprovedPID(PositionalPID):
     def _integrate(self, error: float) -> bool:
         return abs(error) < self.separation and super()._integrate(error)
 
-    def update(self, error: float) -> float:
-        T = self.period
-        if self._integrate(error):
-            self.integral += error * T
-        raw = 0.0 if self.previous is None else (error - self.previous) / T
-        self.previous = error
+    def _derivative(self, raw: float) -> float:
         self.derivative += 0.5 * (raw - self.derivative)  # low-pass, time constant ~ T
-        self.components = Components(self.kp * error, self.ki * self.integral, self.kd * self.derivative)
-        self.output = self._clamp(self.components.p + self.components.i + self.components.d)
-        return self.output
+        return self.derivative
 
 
 class IncrementalPID(Controller):
