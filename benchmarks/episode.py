@@ -39,10 +39,20 @@ def timed(name, fn):
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--repeat", type=int, default=3, help="runs; the fastest is reported (the machine is shared)")
     parser.add_argument("overrides", nargs="*")
     args = parser.parse_args()
     with initialize_config_module(config_module="mvsim.conf", version_base="1.3"):
         cfg = build_config(compose(config_name="config", overrides=args.overrides))
+    runs = [run(cfg) for _ in range(args.repeat)]
+    factors = sorted(r[0] for r in runs)
+    best = max(runs, key=lambda r: r[0])
+    print(f"real-time factor over {args.repeat} runs: best {factors[-1]:.1f}x, median {factors[len(factors) // 2]:.1f}x, worst {factors[0]:.1f}x")
+    print(best[1])
+
+
+def run(cfg) -> tuple[float, str]:
+    COST.clear()
     t0 = time.perf_counter()
     cal = calibrate(cfg, auto=True)[0] if cfg.vbfm.calibration == "auto" else vbfm.PAPER
     cal_wall = time.perf_counter() - t0
@@ -71,14 +81,15 @@ def main() -> None:
     periods = len(recorder.records)
     sim = plant.time
     COST["control"] = COST.pop("stage") - COST["vision"]
-    print(f"episode: {sim:.2f} s simulated in {wall:.2f} s wall at {cfg.sample_hz:g} Hz: real-time factor {sim / wall:.1f}x  (completed: {completed})")
-    print(f"calibration first: {cal_wall:.2f} s wall")
-    print(f"per control period ({periods} periods, {plant.substeps} physics substeps each):")
+    lines = [f"episode: {sim:.2f} s simulated in {wall:.2f} s wall at {cfg.sample_hz:g} Hz: real-time factor {sim / wall:.1f}x  (completed: {completed})"]
+    lines.append(f"calibration first: {cal_wall:.2f} s wall (with it: {sim / (wall + cal_wall):.1f}x)")
+    lines.append(f"per control period ({periods} periods, {plant.substeps} physics substeps each):")
     for name in ("physics", "render", "vision", "control", "recording"):
-        print(f"  {name:<10} {COST[name] / periods * 1e3:7.3f} ms")
+        lines.append(f"  {name:<10} {COST[name] / periods * 1e3:7.3f} ms")
     other = wall - sum(COST[n] for n in ("physics", "render", "vision", "control", "recording"))
-    print(f"  {'other':<10} {other / periods * 1e3:7.3f} ms")
-    print("files: " + ", ".join(f"{k} {v / 1e6:.2f} MB" for k, v in sorted(sizes.items())))
+    lines.append(f"  {'other':<10} {other / periods * 1e3:7.3f} ms")
+    lines.append("files: " + ", ".join(f"{k} {v / 1e6:.2f} MB" for k, v in sorted(sizes.items())))
+    return sim / wall, "\n".join(lines)
 
 
 if __name__ == "__main__":

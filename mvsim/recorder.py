@@ -85,8 +85,9 @@ class Recorder(Memory):
         self._frames = 0
         self._ctx = foxglove.Context()
         options = MCAPWriteOptions(compression=MCAPCompression.Zstd, compression_level=1)
-        # Frames go through LZ4: three times faster than zstd here, at about twice the size.
-        image_options = MCAPWriteOptions(compression=MCAPCompression.Lz4)
+        # Frames go through LZ4, three times faster than zstd here at about twice the size, and
+        # without chunk CRCs (a third of the remaining cost): the file is renamed only once complete.
+        image_options = MCAPWriteOptions(compression=MCAPCompression.Lz4, calculate_chunk_crcs=False, calculate_data_section_crc=False)
         self._tmp = {name: self.run_dir / f".{name}.tmp" for name in ("state.mcap", "images.mcap") if name == "state.mcap" or every}
         for tmp in self._tmp.values():
             tmp.unlink(missing_ok=True)

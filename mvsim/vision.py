@@ -32,6 +32,7 @@ from mvsim.camera import Camera
 from mvsim.config import GapMethod, GripperConfig, VisionConfig
 
 _MIN_AREA_PX = 12  # smallest blob (in decimated pixels) taken for a part
+_TRACK_MARGIN_PX = 64  # how far a jaw may move between frames and still be tracked
 
 
 class VisionError(RuntimeError):
@@ -70,6 +71,7 @@ class Jaws:
     lower_v: float
     upper_box: Box
     lower_box: Box
+    level: float  # the jaws' grey level
 
     def tips_centre(self, tip_px: float) -> tuple[float, float]:
         return (self.front_u - tip_px / 2.0, 0.5 * (self.upper_v + self.lower_v))
@@ -129,11 +131,12 @@ class Vision:
         self.tip_length = gripper.tip_length  # m
         self.jaw_width = gripper.jaw_width  # m
         self.widths: tuple[float, float] | None = None  # jaw widths, px, measured once (center_point)
+        self._last_jaws: tuple[Box, Box] | None = None  # coarse jaw boxes of the previous frame
 
     # -- grey levels and blobs --------------------------------------------------------------
     def levels(self, frame: np.ndarray) -> Levels:
         """Background, object and jaw grey levels: medians of their grey ranges in a sparse sample."""
-        hist = np.bincount(frame[::7, ::7].ravel(), minlength=256)
+        hist = np.bincount(frame[::11, ::11].ravel(), minlength=256)
         p = self.p
         return Levels(
             _hist_median(hist, p.object_threshold, 256, 255.0),
@@ -232,18 +235,50 @@ class Vision:
         return float(below[0] - above[-1] - 1)
 
     # -- jaws -------------------------------------------------------------------------------
+    def _track(self, frame: np.ndarray, box: Box) -> Box | None:
+        """The jaw-core pixels' box near where a jaw was last frame, or None if it left the window."""
+        d = self.p.decimation
+        win = box.grow(_TRACK_MARGIN_PX, frame.shape)
+        sub = frame[win.v0:win.v1:d, win.u0:win.u1:d] < self.p.jaw_core_threshold
+        rows = np.nonzero(sub.any(axis=1))[0]
+        cols = np.nonzero(sub.any(axis=0))[0]
+        if rows.size == 0 or cols.size == 0:
+            return None
+        found = Box(win.u0 + int(cols[0]) * d, win.v0 + int(rows[0]) * d, win.u0 + (int(cols[-1]) + 1) * d, win.v0 + (int(rows[-1]) + 1) * d)
+        h, w = frame.shape
+        # Touching the window's edge (not the image's) means it may extend beyond: search afresh.
+        for inner, outer, limit in ((found.u0, win.u0, 0), (found.v0, win.v0, 0)):
+            if inner - outer < d and outer > limit:
+                return None
+        for inner, outer, limit in ((found.u1, win.u1, w), (found.v1, win.v1, h)):
+            if outer - inner < d and outer < limit:
+                return None
+        return found
+
     def find_jaws(self, frame: np.ndarray, lv: Levels | None = None) -> Jaws:
-        """The two jaw bars, their front (the tips' ends) and centre lines, sub-pixel."""
+        """The two jaw bars, their front (the tips' ends) and centre lines, sub-pixel.
+
+        The bars are looked for next to where they were in the previous frame
+        first, and in the whole (decimated) frame when that fails.
+        """
         lv = lv or self.levels(frame)
         d = self.p.decimation
-        sub = frame[::d, ::d]
-        blobs = self._blobs(sub < self.p.jaw_core_threshold)
-        if len(blobs) < 2:
-            raise VisionError("jaws not found")
-        a, b = blobs[0][1], blobs[1][1]
-        upper, lower = (a, b) if a.v0 < b.v0 else (b, a)
-        span = max(lv.background - lv.jaw, 1.0)
+        tracked = [self._track(frame, box) for box in self._last_jaws] if self._last_jaws else []
+        if len(tracked) == 2 and all(tracked) and tracked[0].v1 <= tracked[1].v0:
+            upper, lower = tracked
+        else:
+            sub = frame[::d, ::d]
+            blobs = self._blobs(sub < self.p.jaw_core_threshold)
+            if len(blobs) < 2:
+                raise VisionError("jaws not found")
+            a, b = blobs[0][1], blobs[1][1]
+            upper, lower = (a, b) if a.v0 < b.v0 else (b, a)
+        self._last_jaws = (upper, lower)
         grow = 3 * d
+        # The jaws' own grey, from their core pixels (a sparse frame sample can miss thin bars).
+        core = frame[upper.v0:upper.v1, max(upper.u1 - 4 * grow, upper.u0):upper.u1]
+        level = _hist_median(np.bincount(core.ravel(), minlength=256), 0, self.p.jaw_core_threshold, lv.jaw)
+        span = max(lv.background - level, 1.0)
         tip_px = self._tip_px_cache or 4.0 * grow
         fronts, boxes = [], []
         for box in (upper, lower):
@@ -270,7 +305,7 @@ class Vision:
             block = np.clip((lv.background - frame[box.v0:box.v1, c0:c1].astype(np.float32)) / span, 0.0, 1.0)
             v = np.arange(box.v0, box.v1, dtype=np.float64)
             vs.append(float(((v @ block) / np.maximum(block.sum(axis=0), 1e-9)).mean()))
-        return Jaws(front_u, vs[0], vs[1], boxes[0], boxes[1])
+        return Jaws(front_u, vs[0], vs[1], boxes[0], boxes[1], level)
 
     _tip_px_cache: float = 0.0
 
@@ -294,31 +329,52 @@ class Vision:
         split = int(round(0.5 * (jaws.upper_v + jaws.lower_v))) - v0
         return Box(max(u0, 0), v0, min(u1, frame.shape[1]), v1), split
 
+    def _jaw_band(self, band: np.ndarray, centre: int, background: float, level: float) -> dict[str, np.ndarray]:
+        """Per column of a band whose jaw lies on top and whose inner side faces down.
+
+        Rows are local to the band; ``centre`` is the jaw's centre row. Returns
+        the outer edge (from the coverage, exact against the background), the
+        last binarized jaw row, the width, the derivative-peak inner edge and
+        whether the object touches the inner face.
+        """
+        if self.p.filter_size > 1:
+            band = cv2.medianBlur(np.ascontiguousarray(band), self.p.filter_size)
+        img = band.astype(np.float32)
+        jaw = img[centre:] < self.p.jaw_threshold
+        if not jaw[0].all():
+            raise VisionError("a jaw is missing from the tip region")
+        last = centre + jaw.argmin(axis=0) - 1  # last jaw row below the centre line
+        n = img.shape[0]
+        if np.any(last + 3 >= n):
+            raise VisionError("jaw inner edge outside the tip region")
+        cover = np.clip((background - img) / max(background - level, 1.0), 0.0, 1.0)
+        outer = centre + 0.5 - cover[: centre + 1].sum(axis=0)
+        rows = np.arange(n)[:, None]
+        inner = (rows > centre) & (rows <= (last + 2)[None, :])
+        width = (cover * inner).sum(axis=0) + (centre + 0.5 - outer)
+        background = band >= self.p.object_threshold
+        cols = np.arange(band.shape[1])
+        contact = bool(np.any(~background[last + 1, cols] & ~background[last + 2, cols]))
+        return {"outer": outer, "last": last, "width": width, "edge": _edge_peak(img, last, +1), "contact": contact}
+
     def gap(self, frame: np.ndarray, camera: Camera, jaws: Jaws | None = None, lv: Levels | None = None) -> Gap:
-        """Gap between the jaws' inner faces by the configured method, px."""
+        """Gap between the jaws' inner faces by the configured method, px.
+
+        Each jaw is processed in its own band of the tip's columns; the lower
+        band is flipped so that both read as a jaw on top facing down.
+        """
         lv = lv or self.levels(frame)
         jaws = jaws or self.find_jaws(frame, lv)
-        box, split = self.tip_region(frame, camera, jaws)
-        roi = np.ascontiguousarray(frame[box.v0:box.v1, box.u0:box.u1])
-        if self.p.filter_size > 1:
-            roi = cv2.medianBlur(roi, self.p.filter_size)
-        img = roi.astype(np.float32)
-        jaw = img < self.p.jaw_threshold  # binarized jaws
-        n = jaw.shape[0]
-        top, bottom = jaw[:split], jaw[split:]
-        if not (top.any(axis=0).all() and bottom.any(axis=0).all()):
-            raise VisionError("a jaw is missing from the tip region")
-        b1 = split - 1 - top[::-1].argmax(axis=0)  # last row of the upper jaw, per column
-        a2 = split + bottom.argmax(axis=0)  # first row of the lower jaw
-        # Coverage against the background. Each jaw's outer half only ever borders the
-        # background, so its outer edge is exact: centre row + 1/2 - the coverage above it.
-        cover = np.clip((lv.background - img) / max(lv.background - lv.jaw, 1.0), 0.0, 1.0)
-        r1 = int(round(jaws.upper_v)) - box.v0
-        r2 = int(round(jaws.lower_v)) - box.v0
-        if not (0 < r1 < split <= r2 < n - 1):
-            raise VisionError("jaw centre lines outside the tip region")
-        outer1 = r1 + 0.5 - cover[: r1 + 1].sum(axis=0)
-        outer2 = r2 - 0.5 + cover[r2:].sum(axis=0)
+        box, _ = self.tip_region(frame, camera, jaws)
+        cols = slice(box.u0, box.u1)
+        h = frame.shape[0]
+        u0, u1 = max(jaws.upper_box.v0 - 3, 0), min(jaws.upper_box.v1 + 8, h)
+        l0, l1 = max(jaws.lower_box.v0 - 8, 0), min(jaws.lower_box.v1 + 3, h)
+        up = self._jaw_band(frame[u0:u1, cols], int(round(jaws.upper_v)) - u0, lv.background, jaws.level)
+        flipped = frame[l0:l1, cols][::-1]
+        low = self._jaw_band(flipped, (l1 - 1) - int(round(jaws.lower_v)), lv.background, jaws.level)
+        top = l1 - 1  # a flipped band's local coordinate y is absolute row top - y
+        outer1, outer2 = up["outer"] + u0, top - low["outer"]
         if self.p.gap_method is GapMethod.center_point:
             if self.widths is None:
                 raise VisionError("jaw widths not measured yet")
@@ -327,24 +383,14 @@ class Vision:
             g = float((c2 - c1).mean()) - 0.5 * (w1 + w2)
         else:
             c1, c2 = outer1, outer2
-            g = float((_edge_peak(img, a2, -1) - _edge_peak(img, b1, +1)).mean())
-        # Widths: outer edge to the inner edge's coverage, valid while nothing touches the jaw.
-        cols = np.arange(roi.shape[1])
-        rows = np.arange(n)[:, None]
-        inner1 = (rows > r1) & (rows <= np.minimum(b1 + 2, split - 1)[None, :])
-        inner2 = (rows < r2) & (rows >= np.maximum(a2 - 2, split)[None, :])
-        w1 = (cover * inner1).sum(axis=0) + (r1 + 0.5 - outer1)
-        w2 = (cover * inner2).sum(axis=0) + (outer2 - (r2 - 0.5))
-        background = roi >= self.p.object_threshold
-        contact_upper = bool(np.any(~background[np.minimum(b1 + 1, n - 1), cols] & ~background[np.minimum(b1 + 2, n - 1), cols]))
-        contact_lower = bool(np.any(~background[np.maximum(a2 - 1, 0), cols] & ~background[np.maximum(a2 - 2, 0), cols]))
+            g = float(((top - low["edge"]) - (up["edge"] + u0)).mean())
         return Gap(
             gap=g,
-            upper_centre=float(np.mean(c1)) + box.v0,
-            lower_centre=float(np.mean(c2)) + box.v0,
-            upper_width=float(w1.mean()),
-            lower_width=float(w2.mean()),
-            contact=(contact_upper, contact_lower),
+            upper_centre=float(np.mean(c1)),
+            lower_centre=float(np.mean(c2)),
+            upper_width=float(up["width"].mean()),
+            lower_width=float(low["width"].mean()),
+            contact=(up["contact"], low["contact"]),
         )
 
     def measure_widths(self, frame: np.ndarray, camera: Camera, jaws: Jaws | None = None) -> tuple[float, float]:
