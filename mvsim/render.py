@@ -162,21 +162,33 @@ class Renderer:
             return (x0, y0, x1, y1)
         pts = np.rint(uv * _SCALE).astype(np.int32)
         labels = self._labels
-        for i in range(pts.shape[0]):
-            # Each outline segment marks the 3 px band around it with its index + 1.
-            cv2.line(labels, tuple(pts[i]), tuple(pts[(i + 1) % pts.shape[0]]), i + 1, 3, cv2.LINE_8, _SHIFT)
+        smooth = _is_smooth(uv)
+        star = _star_angles(uv) if smooth else None
+        if star is not None:
+            # A star-shaped outline: one call marks the band, and each band pixel's segment
+            # follows from its angle about the centroid.
+            cv2.polylines(labels, [pts], True, 1, 3, cv2.LINE_8, _SHIFT)
+        else:
+            for i in range(pts.shape[0]):
+                # Each outline segment marks the 3 px band around it with its index + 1.
+                cv2.line(labels, tuple(pts[i]), tuple(pts[(i + 1) % pts.shape[0]]), i + 1, 3, cv2.LINE_8, _SHIFT)
         found = cv2.findNonZero(labels[y0:y1, x0:x1])
         if found is None:
             return None
         found = found.reshape(-1, 2)
         bx = found[:, 0] + x0
         by = found[:, 1] + y0
-        seg = labels[by, bx].astype(np.int64) - 1
+        if star is not None:
+            centre, a0, direction, rel = star
+            a = np.mod(direction * (np.arctan2(by - centre[1], bx - centre[0]) - a0), 2 * np.pi)
+            seg = np.searchsorted(rel, a, side="right") - 1
+        else:
+            seg = labels[by, bx].astype(np.int64) - 1
         labels[by, bx] = 0
         under = img[by, bx]
         cv2.fillPoly(img, [pts], grey, cv2.LINE_8, _SHIFT)
         centres = np.stack([bx, by], axis=1).astype(float)
-        sd = _smooth_signed_distance(centres, seg, uv) if _is_smooth(uv) else _band_signed_distance(centres, seg, uv)
+        sd = _smooth_signed_distance(centres, seg, uv) if smooth else _band_signed_distance(centres, seg, uv)
         cover = np.clip(0.5 - sd, 0.0, 1.0).astype(np.float32)
         img[by, bx] = under + cover * (np.float32(grey) - under)
         self._bands[shape_id] = (grey, uv.copy(), pts, bx, by, cover)
@@ -196,12 +208,22 @@ def _is_smooth(poly: np.ndarray) -> bool:
     return bool(turn.max() < _SMOOTH_TURN)
 
 
-def _smooth_signed_distance(px: np.ndarray, seg: np.ndarray, poly: np.ndarray) -> np.ndarray:
-    """Signed distance to the line of each point's own segment (< 0 inside).
+def _star_angles(poly: np.ndarray):
+    """(centroid, angle of vertex 0, direction, vertex angles from vertex 0) when the outline is
+    star-shaped about its vertex centroid, its vertices in angular order; else None."""
+    c = poly.mean(axis=0)
+    a = np.arctan2(poly[:, 1] - c[1], poly[:, 0] - c[0])
+    for direction in (1.0, -1.0):
+        rel = np.mod(direction * (a - a[0]), 2 * np.pi)
+        if np.all(np.diff(rel) > 0):
+            return c, a[0], direction, rel
+    return None
 
-    Where the outline turns by only a few degrees per vertex this equals the
-    distance to the polygon to within d * turn^2, far below a grey level.
-    """
+
+def _smooth_signed_distance(px: np.ndarray, seg: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """Signed distance (< 0 inside) as the largest distance to the lines of each point's
+    segment and its two neighbours: the signed distance of a convex outline, exact along
+    its edges and around its vertices, for an outline that turns a few degrees per vertex."""
     nxt = np.roll(poly, -1, axis=0)
     ex, ey = nxt[:, 0] - poly[:, 0], nxt[:, 1] - poly[:, 1]
     length = np.maximum(np.hypot(ex, ey), 1e-12)
@@ -209,7 +231,13 @@ def _smooth_signed_distance(px: np.ndarray, seg: np.ndarray, poly: np.ndarray) -
     orient = 1.0 if area2 > 0 else -1.0
     nx, ny = orient * ey / length, -orient * ex / length  # outward normals
     c = nx * poly[:, 0] + ny * poly[:, 1]
-    return nx[seg] * px[:, 0] + ny[seg] * px[:, 1] - c[seg]
+    e = poly.shape[0]
+    out = None
+    for k in (-1, 0, 1):
+        j = (seg + k) % e
+        d = nx[j] * px[:, 0] + ny[j] * px[:, 1] - c[j]
+        out = d if out is None else np.maximum(out, d)
+    return out
 
 
 def _to_mono8(values: np.ndarray) -> np.ndarray:

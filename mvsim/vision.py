@@ -195,7 +195,7 @@ class Vision:
 
         Crop to the object, median-filter and binarize it to find its run in
         the centre column; then place each end to a fraction of a pixel from the
-        filtered coverage of the 7 pixels around it (unclipped, so noise averages out).
+        raw coverage of the 7 pixels around it (unclipped, so noise averages out).
         """
         lv = lv or self.levels(frame)
         box = self.find_object(frame)
@@ -213,7 +213,8 @@ class Vision:
         if above.size == 0 or below.size == 0:
             raise VisionError("object touches the crop's edge")
         a, b = int(above[-1]) + 1, int(below[0]) - 1  # first and last object row
-        raw = (lv.background - crop[:, col].astype(np.float64)) / max(lv.background - lv.object, 1.0)
+        # The ends from the unfiltered pixels: a median filter bends the edge of a curved outline.
+        raw = (lv.background - frame[box.v0:box.v1, box.u0 + col].astype(np.float64)) / max(lv.background - lv.object, 1.0)
         k = 3
         if a - k < 0 or b + k >= raw.size:
             raise VisionError("object too close to the crop's edge")
