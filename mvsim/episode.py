@@ -58,7 +58,8 @@ class Loop:
         self.vision = Vision(cfg.vision, cfg.gripper)
         self.calibration = calibration
         self.recorder = recorder
-        self.render_frame: Callable[[], np.ndarray] = lambda: self.renderer.render(snapshot(self.plant, cfg.scene), self.camera)
+        # The frame lives until the next period's render: measured and recorded within its period.
+        self.render_frame: Callable[[], np.ndarray] = lambda: self.renderer.render_into(snapshot(self.plant, cfg.scene), self.camera)
         # Shared between stages: the object length measured once, the force controller.
         self.object_length: float | None = None  # m
         self.length_measurements = 0

@@ -92,9 +92,24 @@ class Renderer:
         self._canvas = np.full((h, w), self._grey, dtype=np.float32)
         self._labels = np.zeros((h, w), dtype=np.uint16)  # scratch, all zero between draws
         self._bands: dict[str, tuple] = {}  # shape name -> its last outline's band, reused while unchanged
+        self._frame: np.ndarray | None = None  # render_into's buffer
+        self._frame_dirty: list[tuple[int, int, int, int]] = []
 
     def render(self, scene: Scene, camera: Camera) -> np.ndarray:
-        """The mono8 frame (h, w) of ``scene`` as ``camera`` sees it."""
+        """The mono8 frame (h, w) of ``scene`` as ``camera`` sees it (a new array)."""
+        return self._render(scene, camera, self._blank.copy(), fresh=True)
+
+    def render_into(self, scene: Scene, camera: Camera) -> np.ndarray:
+        """Like :meth:`render`, into one buffer kept by the renderer and overwritten by the
+        next call: only the pixels that changed are written, no full-frame copy."""
+        if self._frame is None:
+            self._frame = self._blank.copy()
+        else:
+            for x0, y0, x1, y1 in self._frame_dirty:
+                self._frame[y0:y1, x0:x1] = self._blank[y0:y1, x0:x1]
+        return self._render(scene, camera, self._frame, fresh=False)
+
+    def _render(self, scene: Scene, camera: Camera, frame: np.ndarray, fresh: bool) -> np.ndarray:
         if camera.resolution != self.resolution:
             raise ValueError(f"renderer is {self.resolution} px, camera is {camera.resolution} px")
         canvas = self._canvas
@@ -115,12 +130,15 @@ class Renderer:
             boxes = [(x0, y0, x1, y1)]
         if self.noise_std > 0:
             noisy = canvas + self._rng.standard_normal(canvas.shape, dtype=np.float32) * np.float32(self.noise_std)
-            frame = _to_mono8(noisy)
+            frame[...] = _to_mono8(noisy)
+            dirty = [(0, 0, w, h)]
         else:
-            frame = self._blank.copy()
             for x0, y0, x1, y1 in boxes:
                 # Without noise every value is a blend of grey levels in [0, 255]: round only.
                 frame[y0:y1, x0:x1] = cv2.convertScaleAbs(canvas[y0:y1, x0:x1])
+            dirty = boxes
+        if not fresh:
+            self._frame_dirty = dirty
         for x0, y0, x1, y1 in boxes:
             canvas[y0:y1, x0:x1] = self._grey
         return frame

@@ -86,3 +86,16 @@ def test_default_scene_renders_what_the_camera_sees():
     assert area.clip(0, 1).sum() == pytest.approx(expected, rel=5e-3)
     # A second render is identical: the renderer restores its canvas.
     assert np.array_equal(img, r.render(initial_scene(cfg.gripper, cfg.object, cfg.scene, aligned_pose(cfg.gripper, cfg.object)), after))
+
+
+def test_render_into_reuses_its_buffer_and_matches_render():
+    cfg = Config()
+    cam = Camera.from_config(cfg.camera, plane_z(cfg.gripper))
+    a = Renderer(cam.resolution, 220, 0.0, 0.0, np.random.default_rng(0))
+    b = Renderer(cam.resolution, 220, 0.0, 0.0, np.random.default_rng(0))
+    scenes = [initial_scene(cfg.gripper, cfg.object, cfg.scene), initial_scene(cfg.gripper, cfg.object, cfg.scene, aligned_pose(cfg.gripper, cfg.object))]
+    first = b.render_into(scenes[0], cam)
+    for scene in scenes + scenes[::-1]:
+        out = b.render_into(scene, cam)
+        assert out is first
+        assert np.array_equal(out, a.render(scene, cam))
