@@ -11,6 +11,8 @@ defaults:
   - _self_
   # experiment files (# @package _global_) override the values above
   - experiment: null
+  # sweeps run in parallel worker processes (hydra-joblib-launcher), n_jobs = all cores
+  - override hydra/launcher: joblib
 
 sample_hz: 30            # Hz, control and camera sample frequency
 seed: 0

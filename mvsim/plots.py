@@ -36,3 +36,150 @@ def save_calibration(path: Path, gap, force, cal, stiffness: float, diameter: fl
     fig.savefig(buf, format="png")
     plt.close(fig)
     write_bytes_atomic(path, buf.getvalue())
+
+
+# -- report figures -------------------------------------------------------------------------------
+def close_all() -> None:
+    plt.close("all")
+
+
+def _stage_spans(ax, df) -> None:
+    for stage, rows in df.groupby("stage", sort=False):
+        t = rows["t"].to_numpy()
+        ax.axvspan(t[0], t[-1], alpha=0.06, color="k")
+        ax.text(t[0], 1.0, stage.replace("_", " "), transform=ax.get_xaxis_transform(), fontsize=6, va="top")
+
+
+def gripper_response(df):
+    rows = df[df["stage"] == "gripper_position"]
+    fig, ax = plt.subplots(figsize=(7, 3.2), dpi=110)
+    ax.plot(rows["t"], rows["true.error_u_px"], label="error x (px)")
+    ax.plot(rows["t"], rows["true.error_v_px"], label="error y (px)")
+    ax.axhline(0, color="k", lw=0.5)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("tips to object, px (initial camera)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def jaw_response(df):
+    rows = df[df["stage"] == "jaw_position"]
+    fig, ax = plt.subplots(figsize=(7, 3.2), dpi=110)
+    ax.plot(rows["t"], rows["measured.g1"] * 1e6, label="measured G1 = (G2 - Lo)/2 (um)")
+    ax.plot(rows["t"], (rows["true.jaw_gap"] - rows["true.object_length"]) / 2 * 1e6, "--", label="true gap jaw to object (um)")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("um")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def force_response(df, reference: float):
+    rows = df[df["stage"].isin(["force_control", "hold"])]
+    fig, ax = plt.subplots(figsize=(7, 3.2), dpi=110)
+    ax.plot(rows["t"], rows["measured.force"] * 1e6, label="measured (VBFM)")
+    ax.plot(rows["t"], rows["true.force"] * 1e6, "--", label="true")
+    ax.axhline(reference * 1e6, color="k", lw=0.6, label="reference")
+    _stage_spans(ax, rows)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("force (uN)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def strip(frames):
+    fig, axes = plt.subplots(1, len(frames), figsize=(2.2 * len(frames), 2.6), dpi=110)
+    for ax, (stage, frame) in zip(np.atleast_1d(axes), frames):
+        ax.imshow(frame, cmap="gray", vmin=0, vmax=255)
+        ax.set_title(stage.replace("_", " "), fontsize=8)
+        ax.axis("off")
+    fig.tight_layout()
+    return fig
+
+
+def controller_settling(df):
+    fig, ax = plt.subplots(figsize=(7, 3.2), dpi=110)
+    for name, rows in df.groupby("controller"):
+        rows = rows.sort_values("sample_hz")
+        ax.plot(rows["sample_hz"], rows["settling_x"], "o-", label=name)
+    ax.set_xlabel("sample frequency (Hz)")
+    ax.set_ylabel("settling time x (s)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def force_comparison(df):
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.4), dpi=110)
+    for (ctrl, method), rows in df.groupby(["controller", "gap method"]):
+        rows = rows.sort_values("sample_hz")
+        style = "-" if method == "center_point" else "--"
+        axes[0].plot(rows["sample_hz"], rows["settling s"], "o" + style, label=f"{ctrl}, {method}")
+        axes[1].plot(rows["sample_hz"], rows["SSE %"], "o" + style, label=f"{ctrl}, {method}")
+    axes[0].set_ylabel("settling time (s)")
+    axes[1].set_ylabel("steady-state error (%)")
+    for ax in axes:
+        ax.set_xlabel("sample frequency (Hz)")
+        ax.grid(alpha=0.3)
+    axes[1].legend(fontsize=6)
+    fig.tight_layout()
+    return fig
+
+
+def stability(result):
+    fig, ax = plt.subplots(figsize=(7, 3.2), dpi=110)
+    for name in ("original", "new"):
+        values = result["methods"][name]["values_um"]
+        ax.plot(range(1, len(values) + 1), values, "o-", ms=3, label=f"{name}: std {result['methods'][name]['std_um']:.3f} um")
+    ax.axhline(result["true_object_length_um"], color="k", lw=0.6, label="true length")
+    ax.set_xlabel("measurement")
+    ax.set_ylabel("object length (um)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def calibration_lines(df):
+    fig, ax = plt.subplots(figsize=(7, 3.2), dpi=110)
+    ax.plot(df["jaw velocity um/s"], -df["slope N/m"], "o")
+    for f, rows in df.groupby("zoom focal length mm"):
+        ax.plot(rows["jaw velocity um/s"], -rows["slope N/m"], "o-", label=f"zoom f {f:g} mm")
+    ax.axhline(2.7778, color="k", lw=0.6, label="Eq. 6: 2.7778 N/m")
+    ax.set_xlabel("jaw velocity (um/s)")
+    ax.set_ylabel("-slope (N/m)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def text_page(title, lines):
+    fig = plt.figure(figsize=(8.27, 11.69))
+    fig.text(0.08, 0.95, title, fontsize=14, weight="bold")
+    for k, line in enumerate(lines[:60]):
+        fig.text(0.08, 0.91 - 0.014 * k, str(line)[:150], fontsize=7)
+    return fig
+
+
+def table_pages(title, df, rows_per_page: int = 28):
+    pages = []
+    for start in range(0, len(df), rows_per_page):
+        part = df.iloc[start:start + rows_per_page]
+        fig = plt.figure(figsize=(11.69, 8.27))
+        fig.text(0.03, 0.95, title + ("" if start == 0 else " (continued)"), fontsize=12, weight="bold")
+        ax = fig.add_axes([0.02, 0.05, 0.96, 0.86])
+        ax.axis("off")
+        cells = [[(f"{v:.4g}" if isinstance(v, float) else str(v)) for v in row] for row in part.itertuples(index=False)]
+        table = ax.table(cellText=cells, colLabels=list(part.columns), loc="upper center", cellLoc="left")
+        table.auto_set_font_size(False)
+        table.set_fontsize(6)
+        table.scale(1, 1.2)
+        pages.append(fig)
+    return pages

@@ -27,7 +27,7 @@ def test_every_group_option_composes_to_a_typed_config(compose_cfg, group, optio
 
 
 def test_experiment_group_composes(compose_cfg):
-    cfg = compose_cfg("experiment=zoom_sweep")
+    cfg = compose_cfg("experiment=camera_control")
     assert cfg.task.name == "preview"
 
 

@@ -1,6 +1,6 @@
 # @package _global_
-# Image Generation Simulator over several zoom focal lengths:
-#   mvsim -m experiment=zoom_sweep
+# Table 2: the paper's camera before and after camera control, and other zoom settings.
+#   mvsim -m experiment=camera_control
 defaults:
   - override /task: preview
 

@@ -1,0 +1,17 @@
+# The paper's new-generation results (Tables 1, 3, 4) as bounds on an episode's metrics.json.
+#   mvsim-check RUN_OR_SWEEP_DIR --thresholds conf/thresholds/paper.yaml
+# A bound applies to every run that has the metric; runs without it (other tasks) skip it.
+completed: {equals: true}
+gripper_position.settling_time_x_s: {max: 0.5}
+gripper_position.settling_time_y_s: {max: 0.5}
+gripper_position.steady_state_error_x_px: {max: 0.5}
+gripper_position.steady_state_error_y_px: {max: 0.5}
+gripper_position.overshoot_x_px: {max: 0.5}
+gripper_position.overshoot_y_px: {max: 0.5}
+jaw_position.max_contact_force_uN: {max: 0}
+jaw_position.length_measurements: {equals: 1}
+force_control.force_resolution_uN: {max: 1.56}
+force_control.max_force_error_uN: {max: 4}
+force_control.settling_time_s: {max: 1.5}
+force_control.steady_state_error_pct: {max: 1.2}
+release.detached: {equals: true}

@@ -1,0 +1,378 @@
+"""``mvsim-report DIR [DIR ...] --out DIR``: the paper's tables and figures rebuilt from runs.
+
+Reads only what runs wrote (``metrics.json``, ``state.mcap``, ``images.mcap``,
+``.hydra/config.yaml``) and writes ``index.html``, ``report.pdf`` and one CSV
+per table into the out dir. Every mvsim cell stands beside the paper's value;
+runs that failed or are incomplete are listed with their reason.
+"""
+
+from __future__ import annotations
+
+import argparse
+import base64
+import io
+import json
+import math
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import jinja2
+import numpy as np
+import pandas as pd
+from omegaconf import OmegaConf
+
+from mvsim import plots
+from mvsim.recorder import read_frames, read_state
+
+STAGES = ["gripper_position", "camera_control", "jaw_position", "force_control", "hold", "release"]
+
+# The paper's numbers (shared/paper/README.md).
+PAPER_T1 = {  # (controller, sample_hz): settling x, y (s); SSE x, y (px); overshoot x, y
+    ("p", 10): (1.1, 0.9, 1, 0, 0, 0),
+    ("incremental_pid", 10): (0.5, 0.4, 0, 0, 0, 0),
+    ("incremental_pid", 20): (0.4, 0.3, 0, 0, 0, 0),
+    ("incremental_pid", 30): (0.43, 0.4, 0, 0, 0, 0),
+    ("incremental_pid", 40): (0.45, 0.4, 0, 0, 0, 0),
+}
+PAPER_T2 = {"focal_length_mm": (10, 35), "resolution_px": ("1000 x 1000", "1000 x 1000"), "pixel_um": (1, 1), "zc_m": (0.04483, 0.03923), "resolution_um": (4.48, 1.12), "motion_range_mm": ("4.48 x 4.48", "1.12 x 1.12")}
+PAPER_T3 = {"new": ("P", 0.4, 0, 1, "once", "contact happens"), "original": ("P", 1.7, 26, 2, "20 times", "G1 < Lo")}
+PAPER_T4 = {"new": ("10-40 Hz", 0.56, 1.56, "< 4", "< 1.5", "< 1.2"), "original": ("10 Hz", 2.27, 2.84, 15, 2.7, 5.588)}
+PAPER_EQ6 = (-2.7778, 0.0013889)
+
+
+@dataclass
+class Run:
+    path: Path
+    cfg: Any
+    metrics: dict | None
+    problem: str | None = None
+    params: dict = field(default_factory=dict)
+
+
+def find_runs(dirs: list[Path]) -> list[Run]:
+    runs = []
+    for d in dirs:
+        for hydra_dir in sorted(Path(d).rglob(".hydra")):
+            run_dir = hydra_dir.parent
+            try:
+                cfg = OmegaConf.load(hydra_dir / "config.yaml")
+            except Exception as exc:  # a run without its config cannot be placed in any table
+                runs.append(Run(run_dir, None, None, f"unreadable .hydra/config.yaml ({type(exc).__name__})"))
+                continue
+            metrics, problem = None, None
+            if (run_dir / "error.txt").exists():
+                problem = "rejected: " + (run_dir / "error.txt").read_text().strip()
+            elif not (run_dir / "metrics.json").exists():
+                problem = "incomplete: no metrics.json"
+            else:
+                try:
+                    metrics = json.loads((run_dir / "metrics.json").read_text())
+                except ValueError as exc:
+                    problem = f"broken metrics.json ({exc.__class__.__name__})"
+                else:
+                    if metrics.get("completed") is False:
+                        problem = f"failed in {metrics.get('failed_stage')}: {metrics.get('failure')}"
+            params = {
+                "task": cfg.task.name,
+                "sample_hz": float(cfg.sample_hz),
+                "gripper_controller": cfg.controller.gripper.name,
+                "force_controller": cfg.controller.force.name,
+                "gap_method": str(cfg.vision.gap_method),
+                "stop_after": None if cfg.stop_after is None else str(cfg.stop_after),
+                "zoom_focal_length": float(cfg.camera.zoom.focal_length),
+                "jaw_velocity": float(cfg.calibration.jaw_velocity),
+            }
+            runs.append(Run(run_dir, cfg, metrics, problem, params))
+    return runs
+
+
+def _ok(runs: list[Run], task: str, need: str | None = None) -> list[Run]:
+    out = [r for r in runs if r.metrics is not None and r.problem is None and r.params.get("task") == task]
+    return [r for r in out if need is None or r.metrics.get(need)]
+
+
+def _f(v, nd=3):
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return "-"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        return f"{v:.{nd}g}" if abs(v) >= 1e-3 or v == 0 else f"{v:.2e}"
+    return str(v)
+
+
+def _pair(mv, paper) -> str:
+    return f"{_f(mv)} | {_f(paper)}"
+
+
+def _preferring(runs: list[Run], stop_after: str) -> list[Run]:
+    """Runs that stopped at ``stop_after`` (the stage's own experiment) before the others."""
+    return sorted(runs, key=lambda r: r.params["stop_after"] != stop_after)
+
+
+def table1(runs: list[Run]) -> pd.DataFrame:
+    rows = []
+    for r in _preferring(_ok(runs, "episode", "gripper_position"), "gripper_position"):
+        g = r.metrics["gripper_position"]
+        key = (r.params["gripper_controller"], int(r.params["sample_hz"]))
+        p = PAPER_T1.get(key, (None,) * 6)
+        rows.append({
+            "generation": "original (approximated)" if key == ("p", 10) else ("new" if key[0] == "incremental_pid" else "comparison"),
+            "controller": key[0],
+            "sample_hz": key[1],
+            "settling x s (mvsim | paper)": _pair(g["settling_time_x_s"], p[0]),
+            "settling y s": _pair(g["settling_time_y_s"], p[1]),
+            "SSE x px": _pair(g["steady_state_error_x_px"], p[2]),
+            "SSE y px": _pair(g["steady_state_error_y_px"], p[3]),
+            "overshoot x px": _pair(g["overshoot_x_px"], p[4]),
+            "overshoot y px": _pair(g["overshoot_y_px"], p[5]),
+            "run": str(r.path),
+        })
+    df = pd.DataFrame(rows)
+    return df.drop_duplicates(subset=["controller", "sample_hz"]).sort_values(["controller", "sample_hz"]) if not df.empty else df
+
+
+def table2(runs: list[Run]) -> pd.DataFrame:
+    rows = []
+    for r in _ok(runs, "preview", "preview"):
+        m = r.metrics["preview"]
+        paper = abs(r.params["zoom_focal_length"] - 0.035) < 1e-12
+        rows.append({
+            "zoom focal length mm": r.params["zoom_focal_length"] * 1e3,
+            "focal length mm (before -> after)": f"{m['focal_length_before_m'] * 1e3:.3g} -> {m['focal_length_after_m'] * 1e3:.3g}" + (" | 10 -> 35" if paper else ""),
+            "Zc m": f"{m['depth_before_m']:.5f} -> {m['depth_after_m']:.5f}" + (" | 0.04483 -> 0.03923" if paper else ""),
+            "dL/dP um": f"{m['position_resolution_before_um']:.2f} -> {m['position_resolution_after_um']:.2f}" + (" | 4.48 -> 1.12" if paper else ""),
+            "motion range mm": "{:.2f} -> {:.2f}".format(m["motion_range_before_mm"][0], m["motion_range_after_mm"][0]) + (" | 4.48 -> 1.12" if paper else ""),
+            "force resolution uN": f"{m['force_resolution_before_uN']:.2f} -> {m['force_resolution_after_uN']:.2f}",
+            "fits the zoomed view": _f(m.get("fits_zoomed_view")),
+            "run": str(r.path),
+        })
+    df = pd.DataFrame(rows)
+    return df.drop_duplicates(subset=["zoom focal length mm"]).sort_values("zoom focal length mm") if not df.empty else df
+
+
+def table3(runs: list[Run]) -> pd.DataFrame:
+    rows = []
+    seen = set()
+    for r in _ok(runs, "episode", "jaw_position"):
+        hz = int(r.params["sample_hz"])
+        if r.params["stop_after"] != "jaw_position" or hz in seen:
+            continue
+        seen.add(hz)
+        j = r.metrics["jaw_position"]
+        p = PAPER_T3["new"]
+        rows.append({
+            "generation": "new", "sample_hz": hz, "controller": f"P | {p[0]}",
+            "adjustment time s": _pair(j["adjustment_time_s"], p[1]),
+            "max contact force uN": _pair(j["max_contact_force_uN"], p[2]),
+            "control states": "1 | 1",
+            "length measurements": _pair(j["length_measurements"], "once"),
+            "end condition": "contact in the images | contact happens",
+            "run": str(r.path),
+        })
+    p = PAPER_T3["original"]
+    rows.append({"generation": "original (paper only: two-state closing not modelled)", "sample_hz": 10, "controller": f"- | {p[0]}", "adjustment time s": f"- | {p[1]}", "max contact force uN": f"- | {p[2]}",
+                 "control states": f"- | {p[3]}", "length measurements": f"- | {p[4]}", "end condition": f"- | {p[5]}", "run": ""})
+    return pd.DataFrame(rows)
+
+
+def table4(runs: list[Run]) -> tuple[pd.DataFrame, pd.DataFrame]:
+    main, comparison = [], []
+    for r in _preferring(_ok(runs, "episode", "force_control"), "hold"):
+        f = r.metrics["force_control"]
+        key = (r.params["force_controller"], r.params["gap_method"], int(r.params["sample_hz"]))
+        row = {"controller": key[0], "gap method": key[1], "sample_hz": key[2],
+               "position resolution um": f["position_resolution_um"], "force resolution uN": f["force_resolution_uN"],
+               "max force error uN": f["max_force_error_uN"], "settling s": f["settling_time_s"], "SSE %": f["steady_state_error_pct"], "run": str(r.path)}
+        comparison.append(row)
+        gen = None
+        if key[:2] == ("positional_pid", "center_point"):
+            gen = "new"
+        elif key == ("p", "find_peaks", 10) and r.params["gripper_controller"] == "p":
+            gen = "original"
+        if gen:
+            p = PAPER_T4[gen]
+            main.append({"generation": gen + (" (approximated)" if gen == "original" else ""), "sample_hz": f"{key[2]} | {p[0]}",
+                         "position resolution um": _pair(row["position resolution um"], p[1]), "force resolution uN": _pair(row["force resolution uN"], p[2]),
+                         "max force error uN": _pair(row["max force error uN"], p[3]), "settling s": _pair(row["settling s"], p[4]),
+                         "SSE %": _pair(row["SSE %"], p[5]), "run": row["run"]})
+    main_df = pd.DataFrame(main)
+    if not main_df.empty:
+        main_df = main_df.drop_duplicates(subset=["generation", "sample_hz"]).sort_values(["generation", "sample_hz"])
+    comp = pd.DataFrame(comparison)
+    if not comp.empty:
+        comp = comp.drop_duplicates(subset=["controller", "gap method", "sample_hz"]).sort_values(["controller", "gap method", "sample_hz"])
+    return main_df, comp
+
+
+def calibration_table(runs: list[Run]) -> pd.DataFrame:
+    rows = []
+    for r in _ok(runs, "calibration", "calibration"):
+        c = r.metrics["calibration"]
+        rows.append({"jaw velocity um/s": r.params["jaw_velocity"] * 1e6, "zoom focal length mm": r.params["zoom_focal_length"] * 1e3,
+                     "slope N/m": c["slope_N_per_m"], "intercept N": c["intercept_N"], "r2": c["r2"], "n points": c["n_points"],
+                     "slope vs Eq. 6 %": (c["slope_N_per_m"] / PAPER_EQ6[0] - 1) * 100, "run": str(r.path)})
+    df = pd.DataFrame(rows)
+    return df.sort_values(["zoom focal length mm", "jaw velocity um/s"]) if not df.empty else df
+
+
+def failures(runs: list[Run]) -> pd.DataFrame:
+    return pd.DataFrame([{"run": str(r.path), "reason": r.problem} for r in runs if r.problem])
+
+
+# -- figures ---------------------------------------------------------------------------------------
+def showcase(runs: list[Run]) -> Run | None:
+    """A complete six-stage run with its frames: the source of the time responses and the strip."""
+    full = [r for r in _ok(runs, "episode", "release") if (r.path / "images.mcap").exists() and (r.path / "state.mcap").exists()]
+    full.sort(key=lambda r: abs(r.params["sample_hz"] - 30))
+    return full[0] if full else None
+
+
+def frame_strip(run: Run) -> list[tuple[str, np.ndarray]]:
+    state = read_state(run.path / "state.mcap")
+    wanted = {}
+    for stage in STAGES:
+        idx = np.nonzero((state["stage"] == stage).to_numpy())[0]
+        if idx.size:
+            wanted[int(idx[-1])] = stage
+    frames = {i: f for _, i, f in read_frames(run.path / "images.mcap", sorted(wanted))}
+    return [(wanted[i], frames[i]) for i in sorted(wanted) if i in frames]
+
+
+def figures(runs: list[Run], t1: pd.DataFrame, comp4: pd.DataFrame) -> list[tuple[str, Any]]:
+    figs = []
+    show = showcase(runs)
+    if show is not None:
+        df = read_state(show.path / "state.mcap")
+        hz = show.params["sample_hz"]
+        figs.append((f"Fig. 7: gripper position control, {show.params['gripper_controller']} at {hz:g} Hz (true tips-to-object error)", plots.gripper_response(df)))
+        figs.append((f"Jaw position control at {hz:g} Hz: measured gap G1 and true jaw gap", plots.jaw_response(df)))
+        figs.append((f"Fig. 13: force control, {show.params['force_controller']} at {hz:g} Hz", plots.force_response(df, float(show.cfg.reference_force))))
+        strip = frame_strip(show)
+        if strip:
+            figs.append(("The six stages: last frame of each", plots.strip(strip)))
+    if not t1.empty:
+        figs.append(("Gripper position controllers: settling time (x) against sample frequency", plots.controller_settling(runs_frame(runs))))
+    if not comp4.empty:
+        figs.append(("Force controllers and gap methods: settling time and steady-state error", plots.force_comparison(comp4)))
+    stab = _ok(runs, "stability", "stability")
+    if stab:
+        figs.append(("Fig. 9: repeated length measurements of one noisy scene", plots.stability(stab[0].metrics["stability"])))
+    return figs
+
+
+def runs_frame(runs: list[Run]) -> pd.DataFrame:
+    rows = []
+    for r in _ok(runs, "episode", "gripper_position"):
+        g = r.metrics["gripper_position"]
+        rows.append({"controller": r.params["gripper_controller"], "sample_hz": r.params["sample_hz"], "settling_x": g["settling_time_x_s"], "settling_y": g["settling_time_y_s"], "overshoot_x": g["overshoot_x_px"]})
+    return pd.DataFrame(rows)
+
+
+def calibration_figure(runs: list[Run]):
+    cals = _ok(runs, "calibration", "calibration")
+    if not cals:
+        return None
+    default = sorted(cals, key=lambda r: (abs(r.params["zoom_focal_length"] - 0.035), abs(r.params["jaw_velocity"] - 20e-6)))[0]
+    c = default.metrics["calibration"]
+    return default, c
+
+
+# -- output ----------------------------------------------------------------------------------------
+def _png(fig) -> str:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    return base64.b64encode(buf.getvalue()).decode()
+
+
+TEMPLATE = jinja2.Template(
+    """<!doctype html>
+<html><head><meta charset="utf-8"><title>mvsim: the paper's results rebuilt</title>
+<style>body{font-family:sans-serif;margin:2em;max-width:1200px} table{border-collapse:collapse;font-size:12px;margin-bottom:1.5em}
+td,th{border:1px solid #bbb;padding:3px 6px;text-align:left} th{background:#eee} img{max-width:100%} .note{color:#555}</style></head>
+<body>
+<h1>mvsim: the paper's results rebuilt from {{ n_runs }} runs</h1>
+<p class="note">Yu and Hao, "On a Vision-Based Manipulator Simulator", Actuators 2023, 12(2), 78. Each cell reads <b>mvsim | paper</b>; every row names its run directory.</p>
+{% for t in tables %}<h2>{{ t.title }}</h2>{% if t.note %}<p class="note">{{ t.note }}</p>{% endif %}{{ t.html }}<p class="note">CSV: {{ t.csv }}</p>{% endfor %}
+<h2>Calibration fit (Eq. 6, Fig. 10)</h2>
+{% if cal %}<p>{{ cal }}</p>{% if cal_img %}<img src="data:image/png;base64,{{ cal_img }}">{% endif %}{% else %}<p>No calibration run.</p>{% endif %}
+{% for title, img in figs %}<h2>{{ title }}</h2><img src="data:image/png;base64,{{ img }}">{% endfor %}
+<h2>Runs that failed or are incomplete</h2>{{ failures }}
+</body></html>"""
+)
+
+
+def build(dirs: list[Path], out: Path) -> dict[str, Any]:
+    from matplotlib.backends.backend_pdf import PdfPages
+
+    runs = find_runs(dirs)
+    out.mkdir(parents=True, exist_ok=True)
+    t1, t2, t3 = table1(runs), table2(runs), table3(runs)
+    t4, comp4 = table4(runs)
+    tc = calibration_table(runs)
+    fails = failures(runs)
+    tables = [
+        ("table1_gripper_position", "Table 1: gripper position control", "Settling band +-1 px of the initial camera; the new generation's controller is incremental PID.", t1),
+        ("table2_camera", "Table 2: camera before and after camera control", "Rows without a paper value are other zoom settings.", t2),
+        ("table3_jaw_position", "Table 3: jaw position control", "", t3),
+        ("table4_force_control", "Table 4: force control (new: positional PID, centre-point method)", "Resolutions as the paper defines them (Eq. 3, 7).", t4),
+        ("force_comparison", "Force controllers and gap methods (Sec. 3.5)", "", comp4),
+        ("calibration", "Calibration runs: jaw velocity and camera", "", tc),
+    ]
+    rendered = []
+    for name, title, note, df in tables:
+        csv = out / f"{name}.csv"
+        df.to_csv(csv, index=False)
+        rendered.append({"title": title, "note": note, "html": df.to_html(index=False, escape=True, float_format=lambda v: _f(v, 4)) if not df.empty else "<p>No runs.</p>", "csv": csv.name, "df": df})
+    cal_text, cal_img, cal_fig = None, None, None
+    found = calibration_figure(runs)
+    if found is not None:
+        run, c = found
+        slopes = tc["slope N/m"].to_numpy()
+        spread = (slopes.max() - slopes.min()) / abs(slopes.mean()) * 100 if slopes.size else float("nan")
+        cal_text = (f"F = {c['slope_N_per_m']:.4f} L + {c['intercept_N']:.7f} (N, m), R² = {c['r2']:.6f}, {c['n_points']} points "
+                    f"(run {run.path}); the paper's Eq. 6: F = {PAPER_EQ6[0]} L + {PAPER_EQ6[1]}; slope differs by {(c['slope_N_per_m'] / PAPER_EQ6[0] - 1) * 100:+.3f} %. "
+                    f"Across {slopes.size} runs (jaw velocities and cameras) the slope spans {spread:.3f} %.")
+        cal_fig = plots.calibration_lines(tc)
+        cal_img = _png(cal_fig)
+    figs = figures(runs, t1, comp4)
+    html = TEMPLATE.render(n_runs=len(runs), tables=rendered, cal=cal_text, cal_img=cal_img, figs=[(t, _png(f)) for t, f in figs],
+                           failures=fails.to_html(index=False) if not fails.empty else "<p>None.</p>")
+    (out / ".index.html.tmp").write_text(html)
+    (out / ".index.html.tmp").replace(out / "index.html")
+    fails.to_csv(out / "failures.csv", index=False)
+    tmp_pdf = out / ".report.pdf.tmp"
+    with PdfPages(tmp_pdf) as pdf:
+        pdf.savefig(plots.text_page("mvsim: the paper's results rebuilt", [f"{len(runs)} runs from {', '.join(map(str, dirs))}", cal_text or "no calibration run"]))
+        for t in rendered:
+            if not t["df"].empty:
+                for page in plots.table_pages(t["title"], t["df"].drop(columns=["run"], errors="ignore")):
+                    pdf.savefig(page)
+        if cal_fig is not None:
+            pdf.savefig(cal_fig)
+        for _, f in figs:
+            pdf.savefig(f)
+        pdf.savefig(plots.text_page("Runs that failed or are incomplete", [f"{r.run}: {r.reason}" for r in fails.itertuples()] or ["none"]))
+    tmp_pdf.replace(out / "report.pdf")
+    plots.close_all()
+    return {"runs": len(runs), "failed": len(fails), "tables": {t[0]: len(t[3]) for t in tables}}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="mvsim-report", description=__doc__.splitlines()[0])
+    parser.add_argument("dirs", nargs="+", type=Path)
+    parser.add_argument("--out", type=Path, required=True)
+    args = parser.parse_args(argv)
+    missing = [d for d in args.dirs if not d.is_dir()]
+    if missing:
+        print(f"mvsim-report: error: not a directory: {missing[0]}", file=sys.stderr)
+        return 2
+    summary = build(args.dirs, args.out)
+    print(f"report: {args.out / 'index.html'} and {args.out / 'report.pdf'} from {summary['runs']} runs ({summary['failed']} failed or incomplete)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
