@@ -43,6 +43,19 @@ def close_all() -> None:
     plt.close("all")
 
 
+def _axes(width: float = 7, height: float = 3.2):
+    return plt.subplots(figsize=(width, height), dpi=110)
+
+
+def _finish(fig, ax, xlabel: str, ylabel: str, legend_size: int = 8):
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=legend_size)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
 def _stage_spans(ax, df) -> None:
     for stage, rows in df.groupby("stage", sort=False):
         t = rows["t"].to_numpy()
@@ -52,44 +65,29 @@ def _stage_spans(ax, df) -> None:
 
 def gripper_response(df):
     rows = df[df["stage"] == "gripper_position"]
-    fig, ax = plt.subplots(figsize=(7, 3.2), dpi=110)
+    fig, ax = _axes()
     ax.plot(rows["t"], rows["true.error_u_px"], label="error x (px)")
     ax.plot(rows["t"], rows["true.error_v_px"], label="error y (px)")
     ax.axhline(0, color="k", lw=0.5)
-    ax.set_xlabel("t (s)")
-    ax.set_ylabel("tips to object, px (initial camera)")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax, "t (s)", "tips to object, px (initial camera)")
 
 
 def jaw_response(df):
     rows = df[df["stage"] == "jaw_position"]
-    fig, ax = plt.subplots(figsize=(7, 3.2), dpi=110)
+    fig, ax = _axes()
     ax.plot(rows["t"], rows["measured.g1"] * 1e6, label="measured G1 = (G2 - Lo)/2 (um)")
     ax.plot(rows["t"], (rows["true.jaw_gap"] - rows["true.object_length"]) / 2 * 1e6, "--", label="true gap jaw to object (um)")
-    ax.set_xlabel("t (s)")
-    ax.set_ylabel("um")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax, "t (s)", "um")
 
 
 def force_response(df, reference: float):
     rows = df[df["stage"].isin(["force_control", "hold"])]
-    fig, ax = plt.subplots(figsize=(7, 3.2), dpi=110)
+    fig, ax = _axes()
     ax.plot(rows["t"], rows["measured.force"] * 1e6, label="measured (VBFM)")
     ax.plot(rows["t"], rows["true.force"] * 1e6, "--", label="true")
     ax.axhline(reference * 1e6, color="k", lw=0.6, label="reference")
     _stage_spans(ax, rows)
-    ax.set_xlabel("t (s)")
-    ax.set_ylabel("force (uN)")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax, "t (s)", "force (uN)")
 
 
 def strip(frames):
@@ -103,16 +101,11 @@ def strip(frames):
 
 
 def controller_settling(df):
-    fig, ax = plt.subplots(figsize=(7, 3.2), dpi=110)
+    fig, ax = _axes()
     for name, rows in df.groupby("controller"):
         rows = rows.sort_values("sample_hz")
         ax.plot(rows["sample_hz"], rows["settling_x"], "o-", label=name)
-    ax.set_xlabel("sample frequency (Hz)")
-    ax.set_ylabel("settling time x (s)")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax, "sample frequency (Hz)", "settling time x (s)")
 
 
 def force_comparison(df):
@@ -133,31 +126,21 @@ def force_comparison(df):
 
 
 def stability(result):
-    fig, ax = plt.subplots(figsize=(7, 3.2), dpi=110)
+    fig, ax = _axes()
     for name in ("original", "new"):
         values = result["methods"][name]["values_um"]
         ax.plot(range(1, len(values) + 1), values, "o-", ms=3, label=f"{name}: std {result['methods'][name]['std_um']:.3f} um")
     ax.axhline(result["true_object_length_um"], color="k", lw=0.6, label="true length")
-    ax.set_xlabel("measurement")
-    ax.set_ylabel("object length (um)")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax, "measurement", "object length (um)")
 
 
 def calibration_lines(df):
-    fig, ax = plt.subplots(figsize=(7, 3.2), dpi=110)
+    fig, ax = _axes()
     ax.plot(df["jaw velocity um/s"], -df["slope N/m"], "o")
     for f, rows in df.groupby("zoom focal length mm"):
         ax.plot(rows["jaw velocity um/s"], -rows["slope N/m"], "o-", label=f"zoom f {f:g} mm")
     ax.axhline(2.7778, color="k", lw=0.6, label="Eq. 6: 2.7778 N/m")
-    ax.set_xlabel("jaw velocity (um/s)")
-    ax.set_ylabel("-slope (N/m)")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax, "jaw velocity (um/s)", "-slope (N/m)")
 
 
 def text_page(title, lines):
