@@ -229,6 +229,12 @@ class JawPositionConfig:
 
     target_gap: float = -1e-6  # m, G1 set point just past contact, so the P law never stalls short of it
     timeout: float = 3.0  # s
+    # The original generation (paper Table 3) instead: measure Lo on several frames, close fast,
+    # then slowly, and stop once the measured G1 is no longer positive.
+    mode: str = "single"  # "single" (new) or "two_state" (original)
+    length_measurements: int = 1  # frames Lo is measured on (averaged)
+    slow_gap: float = 20e-6  # m, two_state: G1 below which the jaws close slowly
+    slow_velocity: float = 20e-6  # m/s, two_state
 
 
 @dataclass

@@ -222,9 +222,14 @@ class CameraControl(StageBase):
 
 
 class JawPosition(StageBase):
-    """P control of G1 = (G2 - Lo) / 2 (Eq. 5); ends when the images show contact.
+    """Close the jaws to contact (paper Sec. 3.4).
 
-    The object length Lo is measured once, on the first frame.
+    ``single`` (the new generation): the object length Lo is measured once, on the
+    first frame, then a P law on G1 = (G2 - Lo) / 2 (Eq. 5) closes the jaws until
+    the images show contact. ``two_state`` (the original): Lo is averaged over
+    ``length_measurements`` frames with the jaws still, then the jaws close at full
+    speed, slowly below ``slow_gap``, and stop once the measured G1 is no longer
+    positive.
     """
 
     name = Stage.jaw_position.name
@@ -238,20 +243,32 @@ class JawPosition(StageBase):
         self.timeout = cfg.jaw_position.timeout
         self.target = cfg.jaw_position.target_gap if self._target is None else self._target
         self.ctrl = make_controller(cfg.controller.jaw, loop.hz, cfg.gripper.jaws.max_velocity)
+        self.two_state = cfg.jaw_position.mode == "two_state" and self._end_gap is None
+        self.lengths: list[float] = []
 
     def step(self, loop: Loop, frame: np.ndarray) -> Step:
-        cam, vision = loop.camera, loop.vision
+        cfg, cam, vision = loop.cfg, loop.camera, loop.vision
         res = cam.position_resolution
         lv = vision.levels(frame)
         jaws = vision.find_jaws(frame, lv)
-        if loop.object_length is None:
-            loop.object_length = vision.object_length(frame, lv) * res
+        wanted = cfg.jaw_position.length_measurements if self.two_state else 1
+        if len(self.lengths) < wanted:
+            if not self.lengths:
+                vision.measure_widths(frame, cam, jaws)
+            self.lengths.append(vision.object_length(frame, lv) * res)
             loop.length_measurements += 1
-            vision.measure_widths(frame, cam, jaws)
+            loop.object_length = float(np.mean(self.lengths))
+            if len(self.lengths) < wanted:
+                return Step(STOP, False, {"object_length": loop.object_length}, _components("jaw", self.ctrl))
         gap = vision.gap(frame, cam, jaws, lv)
         g2 = gap.gap * res
         g1 = 0.5 * (g2 - loop.object_length)
         measured = {"gap": g2, "g1": g1, "object_length": loop.object_length, "contact_upper": gap.contact[0], "contact_lower": gap.contact[1]}
+        if self.two_state:
+            if g1 <= 0.0:
+                return Step(STOP, True, measured)
+            v = cfg.gripper.jaws.max_velocity if g1 > cfg.jaw_position.slow_gap else cfg.jaw_position.slow_velocity
+            return Step(Command(jaw=-v), False, measured)
         if any(gap.contact) or (self._end_gap is not None and g1 <= self._end_gap):
             return Step(STOP, True, measured, _components("jaw", self.ctrl))
         u = self.ctrl.update(g1 - self.target)

@@ -91,6 +91,8 @@ def jaw_position(df: pd.DataFrame, length_measurements: int) -> dict[str, Any]:
     t = rows["t"].to_numpy()
     forces = rows[["true.force_left", "true.force_right"]].to_numpy()
     length = rows["measured.object_length"].dropna()
+    if not length.empty:
+        length = length.iloc[-1:]  # the length the stage ended with (an average in two-state mode)
     return {
         "adjustment_time_s": float(t[-1] - t[0] + (t[1] - t[0] if t.size > 1 else 0.0)),
         "max_contact_force_uN": float(max(0.0, forces.max())) * UN,

@@ -83,6 +83,7 @@ def find_runs(dirs: list[Path]) -> list[Run]:
                 "stop_after": None if cfg.stop_after is None else str(cfg.stop_after),
                 "zoom_focal_length": float(cfg.camera.zoom.focal_length),
                 "jaw_velocity": float(cfg.calibration.jaw_velocity),
+                "jaw_mode": str(OmegaConf.select(cfg, "jaw_position.mode", default="single")),
             }
             runs.append(Run(run_dir, cfg, metrics, problem, params))
     return runs
@@ -158,24 +159,24 @@ def table3(runs: list[Run]) -> pd.DataFrame:
     seen = set()
     for r in _ok(runs, "episode", "jaw_position"):
         hz = int(r.params["sample_hz"])
-        if r.params["stop_after"] != "jaw_position" or hz in seen:
+        original = r.params["jaw_mode"] == "two_state"
+        key = ("original" if original else "new", hz)
+        if key in seen or (not original and r.params["stop_after"] != "jaw_position"):
             continue
-        seen.add(hz)
+        seen.add(key)
         j = r.metrics["jaw_position"]
-        p = PAPER_T3["new"]
+        p = PAPER_T3[key[0]]
         rows.append({
-            "generation": "new", "sample_hz": hz, "controller": f"P | {p[0]}",
+            "generation": "original (approximated)" if original else "new", "sample_hz": hz, "controller": f"P | {p[0]}" if not original else f"fast/slow | {p[0]}",
             "adjustment time s": _pair(j["adjustment_time_s"], p[1]),
             "max contact force uN": _pair(j["max_contact_force_uN"], p[2]),
-            "control states": "1 | 1",
-            "length measurements": _pair(j["length_measurements"], "once"),
-            "end condition": "contact in the images | contact happens",
+            "control states": f"{2 if original else 1} | {p[3]}",
+            "length measurements": _pair(j["length_measurements"], p[4]),
+            "end condition": ("measured G1 <= 0" if original else "contact in the images") + f" | {p[5]}",
             "run": str(r.path),
         })
-    p = PAPER_T3["original"]
-    rows.append({"generation": "original (paper only: two-state closing not modelled)", "sample_hz": 10, "controller": f"- | {p[0]}", "adjustment time s": f"- | {p[1]}", "max contact force uN": f"- | {p[2]}",
-                 "control states": f"- | {p[3]}", "length measurements": f"- | {p[4]}", "end condition": f"- | {p[5]}", "run": ""})
-    return pd.DataFrame(rows)
+    df = pd.DataFrame(rows)
+    return df.sort_values(["generation", "sample_hz"]) if not df.empty else df
 
 
 def table4(runs: list[Run]) -> tuple[pd.DataFrame, pd.DataFrame]:

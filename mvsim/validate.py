@@ -184,6 +184,11 @@ def validate(cfg: Config, closed_loop: bool = True) -> None:
         raise ConfigError("vbfm.calibration", f"must be auto, paper or an existing calibration.json (got {cfg.vbfm.calibration!r})")
     for key, value in (("hold.duration", cfg.hold.duration), ("camera_control.duration", cfg.camera_control.duration), ("calibration.jaw_velocity", cfg.calibration.jaw_velocity), ("release.jaw_velocity", cfg.release.jaw_velocity), ("release.plunger_velocity", cfg.release.plunger_velocity)):
         _positive(key, value)
+    if cfg.jaw_position.mode not in ("single", "two_state"):
+        raise ConfigError("jaw_position.mode", f"must be single or two_state (got {cfg.jaw_position.mode!r})")
+    if cfg.jaw_position.length_measurements < 1:
+        raise ConfigError("jaw_position.length_measurements", f"must be >= 1 (got {cfg.jaw_position.length_measurements})")
+    _positive("jaw_position.slow_velocity", cfg.jaw_position.slow_velocity)
     if not 0 < cfg.calibration.squeeze <= 1:
         raise ConfigError("calibration.squeeze", f"must be in (0, 1] of the linear range (got {cfg.calibration.squeeze!r})")
     if cfg.stability.repeats < 2:

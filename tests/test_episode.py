@@ -237,3 +237,13 @@ def test_playback_frame_and_video(default_run, tmp_path):
     assert fps == pytest.approx(60, rel=0.01)
     proc = subprocess.run([str(playback), str(run_dir), "--frame", "100000"], capture_output=True, text=True)
     assert proc.returncode == 2 and "frame 100000" in proc.stderr
+
+
+def test_original_generation_two_state_jaw_closing(tmp_path):
+    proc = run_mvsim("experiment=original_generation", "stop_after=jaw_position", f"hydra.run.dir={tmp_path}")
+    assert proc.returncode == 0, proc.stderr
+    j = _metrics(tmp_path)["jaw_position"]
+    assert j["length_measurements"] == 20
+    assert j["object_length_um"] == pytest.approx(500, abs=0.2)
+    # 20 frames of measuring before the jaws move: slower than the new single-state stage.
+    assert j["adjustment_time_s"] > 20 / 30

@@ -1,7 +1,7 @@
 # @package _global_
 # The paper's original generation, approximated: P control of the gripper and of the force
-# at 10 Hz with the find-peaks gap method. (Its two-state jaw closing and 1.8 mm field of
-# view are not modelled: the jaw stage is the new single-state one.)
+# at 10 Hz, two-state jaw closing (fast, then slow, until the measured G1 <= 0) after 20
+# length measurements, and the find-peaks gap method. (Its 1.8 mm field of view is not modelled.)
 #   mvsim -m experiment=original_generation
 defaults:
   - override /task: episode
@@ -20,3 +20,6 @@ hydra:
   sweeper:
     params:
       sample_hz: 10
+jaw_position:
+  mode: two_state
+  length_measurements: 20
