@@ -39,6 +39,10 @@ class ConfigError(ValueError):
         self.key = key
         self.rule = rule
 
+    def __reduce__(self):
+        # Rebuilt from key and rule when it crosses a process boundary (joblib workers).
+        return (ConfigError, (self.key, self.rule))
+
 
 @dataclass
 class ZoomConfig:
@@ -233,8 +237,9 @@ class JawPositionConfig:
     # then slowly, and stop once the measured G1 is no longer positive.
     mode: str = "single"  # "single" (new) or "two_state" (original)
     length_measurements: int = 1  # frames Lo is measured on (averaged)
-    slow_gap: float = 20e-6  # m, two_state: G1 below which the jaws close slowly
-    slow_velocity: float = 20e-6  # m/s, two_state
+    fast_velocity: float = 0.5e-3  # m/s, two_state: closing speed far from the object
+    slow_gap: float = 60e-6  # m, two_state: G1 below which the jaws close slowly
+    slow_velocity: float = 60e-6  # m/s, two_state
 
 
 @dataclass

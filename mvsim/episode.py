@@ -267,7 +267,7 @@ class JawPosition(StageBase):
         if self.two_state:
             if g1 <= 0.0:
                 return Step(STOP, True, measured)
-            v = cfg.gripper.jaws.max_velocity if g1 > cfg.jaw_position.slow_gap else cfg.jaw_position.slow_velocity
+            v = cfg.jaw_position.fast_velocity if g1 > cfg.jaw_position.slow_gap else cfg.jaw_position.slow_velocity
             return Step(Command(jaw=-v), False, measured)
         if any(gap.contact) or (self._end_gap is not None and g1 <= self._end_gap):
             return Step(STOP, True, measured, _components("jaw", self.ctrl))

@@ -139,19 +139,22 @@ def table2(runs: list[Run]) -> pd.DataFrame:
     rows = []
     for r in _ok(runs, "preview", "preview"):
         m = r.metrics["preview"]
-        paper = abs(r.params["zoom_focal_length"] - 0.035) < 1e-12
+        zoom = r.params["zoom_focal_length"]
+        original = abs(m["focal_length_before_m"] - m["focal_length_after_m"]) < 1e-12
+        paper = (not original) and abs(zoom - 0.035) < 1e-12
         rows.append({
-            "zoom focal length mm": r.params["zoom_focal_length"] * 1e3,
+            "generation": "original (approximated: no camera control)" if original else ("new" if paper else "other zoom"),
+            "zoom focal length mm": zoom * 1e3,
             "focal length mm (before -> after)": f"{m['focal_length_before_m'] * 1e3:.3g} -> {m['focal_length_after_m'] * 1e3:.3g}" + (" | 10 -> 35" if paper else ""),
             "Zc m": f"{m['depth_before_m']:.5f} -> {m['depth_after_m']:.5f}" + (" | 0.04483 -> 0.03923" if paper else ""),
             "dL/dP um": f"{m['position_resolution_before_um']:.2f} -> {m['position_resolution_after_um']:.2f}" + (" | 4.48 -> 1.12" if paper else ""),
-            "motion range mm": "{:.2f} -> {:.2f}".format(m["motion_range_before_mm"][0], m["motion_range_after_mm"][0]) + (" | 4.48 -> 1.12" if paper else ""),
+            "motion range mm": "{:.2f} -> {:.2f}".format(m["motion_range_before_mm"][0], m["motion_range_after_mm"][0]) + (" | 4.48 -> 1.12" if paper else (" | 1.8" if original else "")),
             "force resolution uN": f"{m['force_resolution_before_uN']:.2f} -> {m['force_resolution_after_uN']:.2f}",
             "fits the zoomed view": _f(m.get("fits_zoomed_view")),
             "run": str(r.path),
         })
     df = pd.DataFrame(rows)
-    return df.drop_duplicates(subset=["zoom focal length mm"]).sort_values("zoom focal length mm") if not df.empty else df
+    return df.drop_duplicates(subset=["generation", "zoom focal length mm"]).sort_values(["generation", "zoom focal length mm"]) if not df.empty else df
 
 
 def table3(runs: list[Run]) -> pd.DataFrame:

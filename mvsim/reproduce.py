@@ -19,7 +19,7 @@ from omegaconf import OmegaConf
 
 from mvsim import report
 
-EXPERIMENTS = ["gripper_position", "camera_control", "jaw_position", "force_control", "calibration", "stability", "showcase", "original_generation"]
+EXPERIMENTS = ["gripper_position", "camera_control", "camera_original", "jaw_position", "force_control", "calibration", "stability", "showcase", "original_generation"]
 
 
 def experiment_size(name: str) -> int:

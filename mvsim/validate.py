@@ -189,6 +189,7 @@ def validate(cfg: Config, closed_loop: bool = True) -> None:
     if cfg.jaw_position.length_measurements < 1:
         raise ConfigError("jaw_position.length_measurements", f"must be >= 1 (got {cfg.jaw_position.length_measurements})")
     _positive("jaw_position.slow_velocity", cfg.jaw_position.slow_velocity)
+    _positive("jaw_position.fast_velocity", cfg.jaw_position.fast_velocity)
     if not 0 < cfg.calibration.squeeze <= 1:
         raise ConfigError("calibration.squeeze", f"must be in (0, 1] of the linear range (got {cfg.calibration.squeeze!r})")
     if cfg.stability.repeats < 2:

@@ -119,3 +119,10 @@ def test_submitit_local_launcher_works(tmp_path):
     assert proc.returncode == 0, proc.stderr
     for i in (0, 1):
         assert (tmp_path / str(i) / "metrics.json").exists()
+
+
+def test_a_bad_value_in_a_parallel_sweep_is_one_line_and_exit_2(tmp_path):
+    proc = run_mvsim("-m", "task=preview", "camera.focal_length=0.01,-1", "hydra.launcher.n_jobs=2", f"hydra.sweep.dir={tmp_path}")
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "camera.focal_length" in lines[0] and "Traceback" not in proc.stderr

@@ -23,3 +23,4 @@ hydra:
 jaw_position:
   mode: two_state
   length_measurements: 20
+  timeout: 6.0
