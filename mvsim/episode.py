@@ -185,7 +185,7 @@ class GripperPosition(StageBase):
         res = cam.position_resolution
         lv = vision.levels(frame)
         ou, ov, area = vision.object_centre(frame, lv)
-        jaws = vision.find_jaws(frame, lv)
+        jaws = vision.find_jaws(frame, lv, cam)
         tu, tv = jaws.tips_centre(cfg.gripper.tip_length / res)
         eu, ev = ou - tu, ov - tv
         ex, ey = eu * res, -ev * res
@@ -250,7 +250,7 @@ class JawPosition(StageBase):
         cfg, cam, vision = loop.cfg, loop.camera, loop.vision
         res = cam.position_resolution
         lv = vision.levels(frame)
-        jaws = vision.find_jaws(frame, lv)
+        jaws = vision.find_jaws(frame, lv, cam)
         wanted = cfg.jaw_position.length_measurements if self.two_state else 1
         if len(self.lengths) < wanted:
             if not self.lengths:
@@ -281,7 +281,7 @@ class _ForceLoop(StageBase):
     def measure(self, loop: Loop, frame: np.ndarray) -> tuple[float, dict[str, Any]]:
         cam, vision = loop.camera, loop.vision
         lv = vision.levels(frame)
-        gap = vision.gap(frame, cam, vision.find_jaws(frame, lv), lv)
+        gap = vision.gap(frame, cam, vision.find_jaws(frame, lv, cam), lv)
         g2 = gap.gap * cam.position_resolution
         force = loop.calibration.force(g2)
         return force, {"gap": g2, "force": force, "contact_upper": gap.contact[0], "contact_lower": gap.contact[1]}
@@ -340,7 +340,7 @@ class Release(StageBase):
         cfg, cam, vision = loop.cfg, loop.camera, loop.vision
         res = cam.position_resolution
         lv = vision.levels(frame)
-        jaws = vision.find_jaws(frame, lv)
+        jaws = vision.find_jaws(frame, lv, cam)
         plunger = vision.plunger_front(frame, jaws)
         measured: dict[str, Any] = {"phase": self.phase, "plunger_u": plunger}
         if self.home is None:

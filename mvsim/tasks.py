@@ -19,6 +19,7 @@ from mvsim.config import Config, GapMethod, Stage
 from mvsim.episode import CameraControl, GripperPosition, JawPosition, Loop, StageBase, Step, episode_stages
 from mvsim.geometry import aligned_pose, initial_scene
 from mvsim.plant import Command
+from mvsim.preview import cameras
 from mvsim.recorder import Memory, Recorder, image_policy, to_frame
 from mvsim.render import Renderer
 from mvsim.runio import write_json_atomic
@@ -47,7 +48,7 @@ class Squeeze(StageBase):
 
     def step(self, loop: Loop, frame: np.ndarray) -> Step:
         cam, vision = loop.camera, loop.vision
-        gap = vision.gap(frame, cam, vision.find_jaws(frame)).gap * cam.position_resolution
+        gap = vision.gap(frame, cam).gap * cam.position_resolution
         done = gap <= loop.object_length - self.squeeze
         return Step(Command() if done else Command(jaw=-self.velocity), done, {"gap": gap})
 
@@ -191,8 +192,7 @@ def run_stability(cfg: Config, out_dir: Path) -> dict:
     filters, binarizes and refines the ends as the closed loop does;
     ``center_point`` and ``find_peaks`` measure the gap between the open jaws.
     """
-    before_cam, after_cam = Loop(cfg, None, Memory()).before, None
-    after_cam = before_cam.zoomed(cfg.camera.zoom.focal_length, cfg.camera.zoom.distance)
+    _, after_cam = cameras(cfg)
     noise = cfg.camera.noise_std if cfg.camera.noise_std > 0 else cfg.stability.noise_std
     renderer = Renderer(after_cam.resolution, cfg.scene.background, noise, cfg.camera.blur_sigma, component_rng(cfg.seed, "camera"))
     scene = initial_scene(cfg.gripper, cfg.object, cfg.scene, aligned_pose(cfg.gripper, cfg.object))

@@ -256,10 +256,12 @@ class Vision:
                 return None
         return found
 
-    def find_jaws(self, frame: np.ndarray, lv: Levels | None = None) -> Jaws:
+    def find_jaws(self, frame: np.ndarray, lv: Levels | None = None, camera: Camera | None = None) -> Jaws:
         """The two jaw bars, their front (the tips' ends) and centre lines, sub-pixel.
 
-        The bars are looked for next to where they were in the previous frame
+        The centre lines are taken over the tips' columns (their length from the
+        gripper's design through ``camera``; without it, the last 48 px). The
+        bars are looked for next to where they were in the previous frame
         first, and in the whole (decimated) frame when that fails.
         """
         lv = lv or self.levels(frame)
@@ -280,7 +282,7 @@ class Vision:
         core = frame[upper.v0:upper.v1, max(upper.u1 - 4 * grow, upper.u0):upper.u1]
         level = _hist_median(np.bincount(core.ravel(), minlength=256), 0, self.p.jaw_core_threshold, lv.jaw)
         span = max(lv.background - level, 1.0)
-        tip_px = self._tip_px_cache or 4.0 * grow
+        tip_px = 4.0 * grow if camera is None else self.tip_length / camera.position_resolution
         fronts, boxes = [], []
         for box in (upper, lower):
             box = box.grow(grow, frame.shape)
@@ -308,17 +310,8 @@ class Vision:
             vs.append(float(((v @ block) / np.maximum(block.sum(axis=0), 1e-9)).mean()))
         return Jaws(front_u, vs[0], vs[1], boxes[0], boxes[1], level)
 
-    _tip_px_cache: float = 0.0
-
-    def tips_centre(self, frame: np.ndarray, camera: Camera, lv: Levels | None = None) -> tuple[float, float]:
-        """Sub-pixel (u, v) of the tips' centre."""
-        tip_px = self.tip_length / camera.position_resolution
-        self._tip_px_cache = tip_px
-        return self.find_jaws(frame, lv).tips_centre(tip_px)
-
-    # -- the gap between the jaws (force control) -------------------------------------------
-    def tip_region(self, frame: np.ndarray, camera: Camera, jaws: Jaws) -> tuple[Box, int]:
-        """The cropped tip region (whole jaws across, the tips' columns along) and its split row."""
+    def tip_region(self, frame: np.ndarray, camera: Camera, jaws: Jaws) -> Box:
+        """The cropped tip region: whole jaws across, the tips' columns along."""
         tip_px = self.tip_length / camera.position_resolution
         margin = max(2, int(0.1 * tip_px))
         u1 = int(math.floor(jaws.front_u)) - margin
@@ -327,8 +320,7 @@ class Vision:
             raise VisionError("tips too short in the image")
         v0 = max(jaws.upper_box.v0 - 3, 0)
         v1 = min(jaws.lower_box.v1 + 3, frame.shape[0])
-        split = int(round(0.5 * (jaws.upper_v + jaws.lower_v))) - v0
-        return Box(max(u0, 0), v0, min(u1, frame.shape[1]), v1), split
+        return Box(max(u0, 0), v0, min(u1, frame.shape[1]), v1)
 
     def _jaw_band(self, band: np.ndarray, centre: int, background: float, level: float) -> dict[str, np.ndarray]:
         """Per column of a band whose jaw lies on top and whose inner side faces down.
@@ -365,8 +357,8 @@ class Vision:
         band is flipped so that both read as a jaw on top facing down.
         """
         lv = lv or self.levels(frame)
-        jaws = jaws or self.find_jaws(frame, lv)
-        box, _ = self.tip_region(frame, camera, jaws)
+        jaws = jaws or self.find_jaws(frame, lv, camera)
+        box = self.tip_region(frame, camera, jaws)
         cols = slice(box.u0, box.u1)
         h = frame.shape[0]
         u0, u1 = max(jaws.upper_box.v0 - 3, 0), min(jaws.upper_box.v1 + 8, h)
