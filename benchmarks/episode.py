@@ -54,7 +54,11 @@ def main() -> None:
 def run(cfg) -> tuple[float, str]:
     COST.clear()
     t0 = time.perf_counter()
-    cal = calibrate(cfg, auto=True)[0] if cfg.vbfm.calibration == "auto" else vbfm.PAPER
+    if cfg.vbfm.calibration == "auto":
+        cal, _, cal_loop = calibrate(cfg, auto=True)
+        cal_sim = cal_loop.plant.time
+    else:
+        cal, cal_sim = vbfm.PAPER, 0.0
     cal_wall = time.perf_counter() - t0
     with tempfile.TemporaryDirectory() as tmp:
         recorder = Recorder(Path(tmp), image_policy(cfg.record.images))
@@ -82,7 +86,7 @@ def run(cfg) -> tuple[float, str]:
     sim = plant.time
     COST["control"] = COST.pop("stage") - COST["vision"]
     lines = [f"episode: {sim:.2f} s simulated in {wall:.2f} s wall at {cfg.sample_hz:g} Hz: real-time factor {sim / wall:.1f}x  (completed: {completed})"]
-    lines.append(f"calibration first: {cal_wall:.2f} s wall (with it: {sim / (wall + cal_wall):.1f}x)")
+    lines.append(f"calibration first: {cal_sim:.2f} s simulated in {cal_wall:.2f} s wall; both together {(sim + cal_sim) / (wall + cal_wall):.1f}x")
     lines.append(f"per control period ({periods} periods, {plant.substeps} physics substeps each):")
     for name in ("physics", "render", "vision", "control", "recording"):
         lines.append(f"  {name:<10} {COST[name] / periods * 1e3:7.3f} ms")
