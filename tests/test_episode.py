@@ -247,3 +247,13 @@ def test_original_generation_two_state_jaw_closing(tmp_path):
     assert j["object_length_um"] == pytest.approx(500, abs=0.2)
     # 20 frames of measuring before the jaws move: slower than the new single-state stage.
     assert j["adjustment_time_s"] > 20 / 30
+
+
+@pytest.mark.parametrize("hz", [1, 7, 55, 200])
+def test_any_sample_frequency_from_1_to_200_hz_completes(tmp_path, hz):
+    proc = run_mvsim(f"sample_hz={hz}", "record.images=none", f"hydra.run.dir={tmp_path}")
+    assert proc.returncode == 0, proc.stderr
+    m = _metrics(tmp_path)
+    assert m["completed"] is True, m["failure"]
+    assert m["jaw_position"]["max_contact_force_uN"] == 0
+    assert m["release"]["detached"] is True
