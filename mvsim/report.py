@@ -24,6 +24,7 @@ import pandas as pd
 from omegaconf import OmegaConf
 
 from mvsim import plots
+from mvsim.metrics import gap_error
 from mvsim.recorder import read_frames, read_state
 
 STAGES = ["gripper_position", "camera_control", "jaw_position", "force_control", "hold", "release"]
@@ -187,9 +188,11 @@ def table4(runs: list[Run]) -> tuple[pd.DataFrame, pd.DataFrame]:
     for r in _preferring(_ok(runs, "episode", "force_control"), "hold"):
         f = r.metrics["force_control"]
         key = (r.params["force_controller"], r.params["gap_method"], int(r.params["sample_hz"]))
+        measured = gap_error(read_state(r.path / "state.mcap")) if (r.path / "state.mcap").exists() else {}
         row = {"controller": key[0], "gap method": key[1], "sample_hz": key[2],
                "position resolution um": f["position_resolution_um"], "force resolution uN": f["force_resolution_uN"],
-               "max force error uN": f["max_force_error_uN"], "settling s": f["settling_time_s"], "SSE %": f["steady_state_error_pct"], "run": str(r.path)}
+               "max force error uN": f["max_force_error_uN"], "settling s": f["settling_time_s"], "SSE %": f["steady_state_error_pct"],
+               "gap error rms um (measured)": measured.get("gap_error_rms_um"), "run": str(r.path)}
         comparison.append(row)
         gen = None
         if key[:2] == ("positional_pid", "center_point"):
@@ -322,7 +325,7 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
         ("table2_camera", "Table 2: camera before and after camera control", "Rows without a paper value are other zoom settings.", t2),
         ("table3_jaw_position", "Table 3: jaw position control", "", t3),
         ("table4_force_control", "Table 4: force control (new: positional PID, centre-point method)", "Resolutions as the paper defines them (Eq. 3, 7).", t4),
-        ("force_comparison", "Force controllers and gap methods (Sec. 3.5)", "", comp4),
+        ("force_comparison", "Force controllers and gap methods (Sec. 3.5)", "The last column is what the gap measurement achieved: RMS of measured - true jaw gap about its bias, from state.mcap.", comp4),
         ("calibration", "Calibration runs: jaw velocity and camera", "", tc),
     ]
     rendered = []
