@@ -92,6 +92,7 @@ def test_state_and_images_open_as_foxglove_mcap(default_run):
     assert len(state) == summary.statistics.message_count
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("hz", [10, 20, 40])
 def test_new_generation_performance_across_sample_frequencies(tmp_path, hz):
     proc = run_mvsim(f"sample_hz={hz}", "record.images=none", f"hydra.run.dir={tmp_path}")
@@ -249,6 +250,7 @@ def test_original_generation_two_state_jaw_closing(tmp_path):
     assert j["adjustment_time_s"] > 20 / 30
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("hz", [1, 7, 55, 200])
 def test_any_sample_frequency_from_1_to_200_hz_completes(tmp_path, hz):
     proc = run_mvsim(f"sample_hz={hz}", "record.images=none", f"hydra.run.dir={tmp_path}")

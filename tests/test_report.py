@@ -7,6 +7,8 @@ from mvsim.report import build
 
 from conftest import MVSIM, run_mvsim
 
+pytestmark = pytest.mark.slow  # sweeps of real runs
+
 
 @pytest.fixture(scope="module")
 def small_sweep(tmp_path_factory):
