@@ -15,7 +15,7 @@ from typing import Any, Callable
 import numpy as np
 
 from mvsim.camera import Camera
-from mvsim.config import Config, GripperConfig, Stage
+from mvsim.config import Config, Stage
 from mvsim.controllers import Controller, make_controller
 from mvsim.geometry import plane_z
 from mvsim.plant import Command, GroundTruth, Plant, snapshot
@@ -162,6 +162,18 @@ class _Settle:
         return self.count >= self.needed
 
 
+class _Countdown:
+    """Ends a stage of fixed duration after a whole number of periods (at least one)."""
+
+    def __init__(self, duration: float, hz: float):
+        self.left = max(1, round(duration * hz))
+
+    def tick(self) -> bool:
+        """Count one period; True on the last."""
+        self.left -= 1
+        return self.left <= 0
+
+
 class GripperPosition(StageBase):
     """Align the tips' centre on the object centre, x and y each by its own controller.
 
@@ -210,15 +222,15 @@ class CameraControl(StageBase):
     name = Stage.camera_control.name
 
     def start(self, loop: Loop) -> None:
-        self.n = max(1, round(loop.cfg.camera_control.duration * loop.hz))
-        self.k = 0
+        self.clock = _Countdown(loop.cfg.camera_control.duration, loop.hz)
+        self.n = self.clock.left
 
     def step(self, loop: Loop, frame: np.ndarray) -> Step:
-        self.k += 1
-        f = self.k / self.n
+        done = self.clock.tick()
+        f = (self.n - self.clock.left) / self.n
         b, a = loop.before, loop.after
         loop.camera = b.zoomed(b.focal_length + f * (a.focal_length - b.focal_length), b.depth + f * (a.depth - b.depth))
-        return Step(STOP, self.k >= self.n, {"focal_length": loop.camera.focal_length})
+        return Step(STOP, done, {"focal_length": loop.camera.focal_length})
 
 
 class JawPosition(StageBase):
@@ -316,14 +328,12 @@ class Hold(_ForceLoop):
     name = Stage.hold.name
 
     def start(self, loop: Loop) -> None:
-        self.n = max(1, round(loop.cfg.hold.duration * loop.hz))
-        self.k = 0
+        self.clock = _Countdown(loop.cfg.hold.duration, loop.hz)
 
     def step(self, loop: Loop, frame: np.ndarray) -> Step:
         force, measured = self.measure(loop, frame)
-        self.k += 1
         cmd = self.command(loop, force) if loop.cfg.hold.regulate else STOP
-        return Step(cmd, self.k >= self.n, measured, _components("force", loop.force_controller))
+        return Step(cmd, self.clock.tick(), measured, _components("force", loop.force_controller))
 
 
 class Release(StageBase):

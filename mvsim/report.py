@@ -278,7 +278,7 @@ def runs_frame(runs: list[Run]) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def calibration_figure(runs: list[Run]):
+def default_calibration(runs: list[Run]):
     cals = _ok(runs, "calibration", "calibration")
     if not cals:
         return None
@@ -334,7 +334,7 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
         df.to_csv(csv, index=False)
         rendered.append({"title": title, "note": note, "html": df.to_html(index=False, escape=True, float_format=lambda v: _f(v, 4)) if not df.empty else "<p>No runs.</p>", "csv": csv.name, "df": df})
     cal_text, cal_img, cal_fig = None, None, None
-    found = calibration_figure(runs)
+    found = default_calibration(runs)
     if found is not None:
         run, c = found
         slopes = tc["slope N/m"].to_numpy()

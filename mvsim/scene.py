@@ -31,7 +31,3 @@ class Scene:
             if shape.name == name:
                 return shape
         raise KeyError(name)
-
-    def points(self) -> np.ndarray:
-        """All vertices (M, 2), m."""
-        return np.concatenate([s.polygon for s in self.shapes], axis=0)

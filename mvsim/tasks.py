@@ -6,6 +6,7 @@ files into the run directory: complete or absent.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 from typing import Any
@@ -96,8 +97,7 @@ def run_calibration(cfg: Config, out_dir: Path) -> dict:
     except Exception:
         recorder.abort()
         raise
-    summary = cal.to_dict()
-    del summary["source"]
+    summary = cal.summary()
     recorder.close({"config": {"yaml": OmegaConf.to_yaml(OmegaConf.structured(cfg))}, "calibration": {k: json.dumps(v) for k, v in summary.items()}})
     plots.save_calibration(out_dir / "calibration.png", pairs["gap"], pairs["force"], cal, cfg.object.stiffness, cfg.object.diameter)
     write_json_atomic(out_dir / "calibration.json", summary)
@@ -114,7 +114,7 @@ def episode_calibration(cfg: Config, out_dir: Path) -> vbfm.Calibration:
         return vbfm.PAPER
     if spec == "auto":
         cal, _, _ = calibrate(cfg, auto=True)
-        write_json_atomic(out_dir / "calibration.json", {k: v for k, v in cal.to_dict().items() if k != "source"})
+        write_json_atomic(out_dir / "calibration.json", cal.summary())
         return cal
     return vbfm.load(Path(spec))
 
@@ -198,7 +198,7 @@ def run_stability(cfg: Config, out_dir: Path) -> dict:
     scene = initial_scene(cfg.gripper, cfg.object, cfg.scene, aligned_pose(cfg.gripper, cfg.object))
     res = after_cam.position_resolution
     series: dict[str, list[float]] = {"original": [], "new": [], "center_point": [], "find_peaks": []}
-    visions = {m: Vision(type(cfg.vision)(**{**cfg.vision.__dict__, "gap_method": m}), cfg.gripper) for m in GapMethod}
+    visions = {m: Vision(dataclasses.replace(cfg.vision, gap_method=m), cfg.gripper) for m in GapMethod}
     clean_frame = Renderer(after_cam.resolution, cfg.scene.background, 0.0, 0.0, component_rng(cfg.seed, "reference")).render(scene, after_cam)
     visions[GapMethod.center_point].measure_widths(clean_frame, after_cam)
     for _ in range(cfg.stability.repeats):

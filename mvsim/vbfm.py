@@ -31,6 +31,10 @@ class Calibration:
     def to_dict(self) -> dict:
         return asdict(self)
 
+    def summary(self) -> dict:
+        """The calibration.json fields: the line, its fit and the jaw velocity (no source)."""
+        return {k: v for k, v in asdict(self).items() if k != "source"}
+
 
 PAPER = Calibration(slope_N_per_m=-2.7778, intercept_N=0.0013889, r2=1.0, n_points=0, source="paper Eq. 6")
 

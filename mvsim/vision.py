@@ -82,8 +82,6 @@ class Gap:
     """Result of a gap measurement in the tip region, px."""
 
     gap: float  # between the jaws' inner faces
-    upper_centre: float
-    lower_centre: float
     upper_width: float
     lower_width: float
     contact: tuple[bool, bool]  # upper, lower jaw touching the object
@@ -177,9 +175,8 @@ class Vision:
             w[cv2.dilate(dark, np.ones((5, 5), np.uint8)) > 0] = 0.0
         return w
 
-    def object_centre(self, frame: np.ndarray, lv: Levels | None = None) -> tuple[float, float, float]:
-        """Sub-pixel (u, v) of the object, the centroid of its coverage, and its area, px^2."""
-        lv = lv or self.levels(frame)
+    def _locate(self, frame: np.ndarray, lv: Levels) -> tuple[Box, float, float, float]:
+        """The object's box, the sub-pixel centroid (u, v) of its coverage and its area, px^2."""
         box = self.find_object(frame)
         w = self._object_weights(frame, box, lv)
         cols, rows = w.sum(axis=0), w.sum(axis=1)
@@ -188,7 +185,12 @@ class Vision:
             raise VisionError("object not found")
         u = float(cols @ np.arange(box.u0, box.u1)) / total
         v = float(rows @ np.arange(box.v0, box.v1)) / total
-        return (u, v, total)
+        return box, u, v, total
+
+    def object_centre(self, frame: np.ndarray, lv: Levels | None = None) -> tuple[float, float, float]:
+        """Sub-pixel (u, v) of the object, the centroid of its coverage, and its area, px^2."""
+        _, u, v, area = self._locate(frame, lv or self.levels(frame))
+        return (u, v, area)
 
     def object_length(self, frame: np.ndarray, lv: Levels | None = None) -> float:
         """The object's extent along v (the squeeze axis) through its centre, px.
@@ -198,8 +200,7 @@ class Vision:
         raw coverage of the 7 pixels around it (unclipped, so noise averages out).
         """
         lv = lv or self.levels(frame)
-        box = self.find_object(frame)
-        u, v, _ = self.object_centre(frame, lv)
+        box, u, v, _ = self._locate(frame, lv)
         crop = np.ascontiguousarray(frame[box.v0:box.v1, box.u0:box.u1])
         if self.p.filter_size > 1:
             crop = cv2.medianBlur(crop, self.p.filter_size)
@@ -372,15 +373,12 @@ class Vision:
             if self.widths is None:
                 raise VisionError("jaw widths not measured yet")
             w1, w2 = self.widths
-            c1, c2 = outer1 + 0.5 * w1, outer2 - 0.5 * w2
+            c1, c2 = outer1 + 0.5 * w1, outer2 - 0.5 * w2  # the jaws' centre lines
             g = float((c2 - c1).mean()) - 0.5 * (w1 + w2)
         else:
-            c1, c2 = outer1, outer2
             g = float(((top - low["edge"]) - (up["edge"] + u0)).mean())
         return Gap(
             gap=g,
-            upper_centre=float(np.mean(c1)),
-            lower_centre=float(np.mean(c2)),
             upper_width=float(up["width"].mean()),
             lower_width=float(low["width"].mean()),
             contact=(up["contact"], low["contact"]),

@@ -8,7 +8,7 @@ from mcap.reader import make_reader
 from mvsim import vbfm
 from mvsim.episode import Loop, episode_stages
 from mvsim.plant import snapshot
-from mvsim.recorder import Memory, read_frames, read_metadata, read_state, to_frame
+from mvsim.recorder import Memory, read_frames, read_metadata, read_state
 from mvsim.scene import Scene, Shape
 from mvsim.tasks import calibrate
 
