@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from importlib.resources import files
 
 from mvsim import runs
 from mvsim.cmdline import Parser
@@ -44,6 +45,16 @@ def check_value(value: Any, bound: dict) -> bool:
     if "max" in bound and not value <= bound["max"]:
         return False
     return True
+
+
+def shipped_names() -> list[str]:
+    """Names of the bounds files shipped with mvsim (``paper``: the paper's results as bounds)."""
+    return sorted(p.name[: -len(".yaml")] for p in files("mvsim").joinpath("thresholds").iterdir() if p.name.endswith(".yaml"))
+
+
+def shipped(name: str) -> Path:
+    """The path of a shipped bounds file (``mvsim/thresholds/NAME.yaml``)."""
+    return Path(str(files("mvsim").joinpath("thresholds", f"{name}.yaml")))
 
 
 def load_thresholds(path: Path) -> dict[str, dict]:
@@ -96,8 +107,10 @@ def check(root: Path, thresholds: dict[str, dict]) -> list[tuple[str, str, Any, 
 def main(argv: list[str] | None = None) -> int:
     parser = Parser(prog="mvsim-check", description=__doc__.splitlines()[0])
     parser.add_argument("root", type=Path)
-    parser.add_argument("--thresholds", type=Path, required=True)
+    parser.add_argument("--thresholds", type=Path, required=True, help="a YAML file of bounds, or the name of a shipped one: " + ", ".join(shipped_names()))
     args = parser.parse_args(argv)
+    if not args.thresholds.exists() and str(args.thresholds) in shipped_names():
+        args.thresholds = shipped(str(args.thresholds))
     if not args.root.is_dir():
         print(f"mvsim-check: error: {args.root} is not a directory", file=sys.stderr)
         return 2

@@ -19,6 +19,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import io
+import logging
 import os
 import re
 import sys
@@ -42,6 +43,7 @@ from mvsim.runio import write_json_atomic, write_text_atomic
 from mvsim.validate import validate
 
 EXIT_OK, EXIT_FAILED, EXIT_CONFIG = 0, 1, 2
+log = logging.getLogger("mvsim")
 
 # task.name -> job(config, run_dir) -> metrics
 TASKS: dict[str, Callable[[Config, Path], dict]] = {
@@ -88,6 +90,8 @@ def _app(cfg: DictConfig) -> None:
     run_dir = Path(hc.runtime.output_dir)
     multirun = hc.mode == RunMode.MULTIRUN
     job = hc.job.num if multirun else None
+    if not multirun and hc.sweeper.get("params"):
+        log.warning(f"mvsim: warning: one job, not the sweep of hydra.sweeper.params ({', '.join(hc.sweeper.params)}): add -m to sweep")
     try:
         execute(cfg, run_dir, job, multirun)
     except (ConfigError, RunDirError, RunFailed):
@@ -96,16 +100,78 @@ def _app(cfg: DictConfig) -> None:
             raise
 
 
-def execute(cfg: DictConfig, run_dir: Path, job: int | None, multirun: bool) -> None:
-    """Claim ``run_dir``, run the task, and leave status.json saying how it ended."""
+def execute(cfg: DictConfig, run_dir: Path, job: int | None, multirun: bool, on_claim: Callable[[Path], None] | None = None) -> None:
+    """Claim ``run_dir``, run the task, and leave status.json saying how it ended.
+
+    What the run says goes to the ``mvsim`` logger; a sweep's job prefixes it with its number.
+    ``on_claim(run_dir)`` runs once the directory is this run's (the API writes ``.hydra/`` there).
+    """
+    tag = _JobTag(job) if multirun else None
+    if tag is not None:
+        log.addFilter(tag)
+    try:
+        _execute(cfg, Path(run_dir), job, multirun, on_claim)
+    finally:
+        if tag is not None:
+            log.removeFilter(tag)
+
+
+class _JobTag(logging.Filter):
+    """Names a sweep's job on each line it logs: parallel jobs' lines interleave."""
+
+    def __init__(self, job: int):
+        super().__init__()
+        self.prefix = f"[job {job}] "
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        record.msg = "\n".join(self.prefix + line for line in record.getMessage().splitlines() or [""])
+        record.args = None
+        return True
+
+
+def _progress_bar(tracker: tasks.Progress):
+    """A progress bar on a terminal, from 2 s into the run: simulated time and the current stage."""
+    if not sys.stderr.isatty():
+        return None
+    from tqdm import tqdm
+
+    bar = tqdm(total=None, delay=2.0, file=sys.stderr, unit=" periods", bar_format="{desc} | {n_fmt}{unit} | {elapsed} [{rate_fmt}]", leave=False)
+
+    def listen(t: float, stage: str) -> None:
+        bar.set_description_str(f"mvsim: {stage}, t = {t:.2f} s", refresh=False)
+        bar.update(1)
+
+    tracker.listener = listen
+    return bar
+
+
+def _execute(cfg: DictConfig, run_dir: Path, job: int | None, multirun: bool, on_claim: Callable[[Path], None] | None) -> None:
     digest = rundir.config_digest(sweep.task_config(cfg))
     claim = sweep.session["claims"].pop(str(run_dir.resolve()), None)
     if claim is None:
         claim = rundir.claim(run_dir, digest, bool(cfg.get("overwrite")), bool(cfg.get("resume")), key="hydra.sweep.dir" if multirun else "hydra.run.dir", job=job)
     if claim.skip:
-        print(f"{run_dir}: a finished run with the same config is kept (resume=true)")
+        log.info(f"{run_dir}: a finished run with the same config is kept (resume=true)")
         return
+    if on_claim is not None:
+        on_claim(run_dir)
+    log.info(f"run directory: {run_dir}")
     tracker = tasks.Progress()
+    bar = None if multirun else _progress_bar(tracker)
+    if bar is None:
+        _run_task(cfg, run_dir, job, digest, tracker)
+        return
+    from tqdm.contrib.logging import logging_redirect_tqdm
+
+    # Lines logged while the bar shows go above it, not onto its line.
+    try:
+        with logging_redirect_tqdm(loggers=[logging.getLogger()]):
+            _run_task(cfg, run_dir, job, digest, tracker)
+    finally:
+        bar.close()
+
+
+def _run_task(cfg: DictConfig, run_dir: Path, job: int | None, digest: str, tracker: tasks.Progress) -> None:
     with interrupt.handled():
         try:
             try:
@@ -254,6 +320,9 @@ class _WithoutJobErrorBanner(io.TextIOBase):
 
     def flush(self) -> None:
         self._stream.flush()
+
+    def isatty(self) -> bool:
+        return self._stream.isatty()
 
 
 def main() -> None:

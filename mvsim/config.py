@@ -331,7 +331,7 @@ class SceneConfig:
     object: int = 160
     gripper: int = 20
     plunger: int = 90
-    outline_vertices: int = 96  # polygon vertices of the object outline
+    outline_vertices: int = 360  # polygon vertices of the drawn object outline: 96 biased the measured length by -0.17 um, 360 by -0.01 um
 
 
 @dataclass
@@ -375,9 +375,11 @@ class CameraControlConfig:
 class JawPositionConfig:
     """Stage 3: close the jaws to contact (paper Sec. 3.4, Eq. 5)."""
 
-    # m, G1 set point just past contact, so the P law never stalls short of it; close to it, so the last
-    # period before contact moves the jaws a fraction of a um (the images see contact a period late).
-    target_gap: float = -0.3e-6
+    # m, set point of the nearer jaw's gap: contact. The P law approaches it geometrically, so the stage
+    # ends once the images show contact or that gap is end_gap: short of contact by more than the
+    # length's and the faces' measurement error (~0.1 um each), so no jaw presses the object first.
+    target_gap: float = 0.0
+    end_gap: float = 0.2e-6  # m
     timeout: float = 3.0  # s
     # The original generation (paper Table 3) instead: measure Lo on several frames, close fast,
     # then slowly, and stop once the measured G1 is no longer positive.

@@ -25,7 +25,7 @@ from mvsim.render import Renderer
 from mvsim.scene import Scene
 from mvsim.seeding import component_rng
 from mvsim.vbfm import Calibration
-from mvsim.vision import FLAT_FIELD_FRAMES, Vision, VisionError
+from mvsim.vision import FLAT_FIELD_FRAMES, Gap, View, Vision, VisionError
 
 STOP = Command()
 MIN_TIMEOUT_PERIODS = 20
@@ -53,7 +53,7 @@ class Loop:
 
     def __init__(self, cfg: Config, calibration: Calibration | None, recorder: Memory, progress: Any = None):
         self.cfg = cfg
-        self.progress = progress  # anything with .t and .stage: how far the run has got
+        self.progress = progress  # a tasks.Progress (or anything with update(t, stage)): how far the run has got
         self.hz = cfg.sample_hz
         self.period = 1.0 / cfg.sample_hz
         self.plant = Plant(cfg.gripper, cfg.object, cfg.sample_hz, cfg.physics.max_step, component_rng(cfg.seed, "plant"))
@@ -101,7 +101,7 @@ class Loop:
         while True:
             t = self.plant.time
             if self.progress is not None:
-                self.progress.t, self.progress.stage = t, stage.name
+                self.progress.update(t, stage.name)
             if timeout is not None and t - t0 > timeout + 1e-9:
                 raise StageFailure(f"timeout after {timeout:g} s")
             frame = self.render_frame()
@@ -111,7 +111,7 @@ class Loop:
             # the next frame (repeating the velocity would move twice).
             step = Step(STOP) if seen is None else stage.step(self, seen)
             truth = self.plant.truth()
-            self.recorder.frame(t, frame)
+            self.recorder.frame(t, frame, self.camera.intrinsic_matrix)
             record = self._record(t, stage.name, step, truth)
             if fault is not None:
                 record["fault"] = fault
@@ -268,12 +268,28 @@ class CameraControl(StageBase):
         return Step(STOP, done, {"focal_length": loop.camera.focal_length})
 
 
+def _features(view: View, gap: Gap) -> dict[str, Any]:
+    """What the vision found, in image px, for playback's overlays: the tip region's corners and each inner face's ends."""
+    b = gap.roi
+    if b is None:
+        return {}
+    def px(u: float, v: float) -> list[float]:
+        return [float(c) for c in view.to_image(float(u), float(v))]
+
+    corners = [px(u, v) for u, v in ((b.u0, b.v0), (b.u1, b.v0), (b.u1, b.v1), (b.u0, b.v1))]
+    faces = [[px(b.u0, f), px(b.u1, f)] for f in gap.faces]
+    return {"roi_px": corners, "face_left_px": faces[0], "face_right_px": faces[1]}
+
+
 class JawPosition(StageBase):
     """Close the jaws to contact (paper Sec. 3.4).
 
     ``single`` (the new generation): the object length Lo is measured once, on the
-    first frame, then a P law on G1 = (G2 - Lo) / 2 (Eq. 5) closes the jaws until
-    the images show contact. ``two_state`` (the original): Lo is averaged over
+    first frame, then a P law closes the jaws until the images show contact or the
+    nearer jaw's gap is ``end_gap``. The law acts on that jaw's gap, which is
+    G1 = (G2 - Lo) / 2 (Eq. 5) when the object sits on the jaws' mid-line, and
+    less by the offset when the gripper stage left one (its 0.5 px bound in the
+    initial view is 2 um). ``two_state`` (the original): Lo is averaged over
     ``length_measurements`` frames with the jaws still, then the jaws close at full
     speed, slowly below ``slow_gap``, and stop once the measured G1 is no longer
     positive.
@@ -292,18 +308,26 @@ class JawPosition(StageBase):
         self.ctrl = make_controller(cfg.controller.jaw, loop.hz, cfg.gripper.jaws.max_velocity)
         self.two_state = cfg.jaw_position.mode == "two_state" and self._end_gap is None
         self.lengths: list[float] = []
+        self.ends = (math.nan, math.nan)  # rows of the object's ends, first frame, px
+        self.ends_px: list = []  # the same in the image, [[u, v], [u, v]]
 
     def step(self, loop: Loop, frame: np.ndarray) -> Step:
         cfg, cam, vision = loop.cfg, loop.frame_camera, loop.vision
         res = cam.position_resolution
-        frame = vision.observe(frame, cam).frame
+        view = vision.observe(frame, cam)
+        frame = view.frame
         lv = vision.levels(frame)
         jaws = vision.find_jaws(frame, lv, cam)
         wanted = cfg.jaw_position.length_measurements if self.two_state else 1
         if len(self.lengths) < wanted:
             if not self.lengths:
                 vision.measure_widths(frame, cam, jaws)
-            self.lengths.append(vision.object_length(frame, lv) * res)
+            top, bottom = vision.object_ends(frame, lv)
+            if not self.lengths:
+                self.ends = (top, bottom)
+                u = vision.object_centre(frame, lv)[0]
+                self.ends_px = [[float(c) for c in view.to_image(u, top)], [float(c) for c in view.to_image(u, bottom)]]
+            self.lengths.append((bottom - top) * res)
             loop.length_measurements += 1
             loop.object_length = float(np.mean(self.lengths))
             if len(self.lengths) < wanted:
@@ -311,17 +335,21 @@ class JawPosition(StageBase):
         gap = vision.gap(frame, cam, jaws, lv)
         g2 = gap.gap * res
         g1 = 0.5 * (g2 - loop.object_length)
-        measured = {"gap": g2, "g1": g1, "object_length": loop.object_length, "contact_upper": gap.contact[0], "contact_lower": gap.contact[1]}
+        measured = {"gap": g2, "g1": g1, "object_length": loop.object_length, "contact_left": gap.contact[0], "contact_right": gap.contact[1],
+                    **_features(view, gap), "object_ends_px": self.ends_px}
         if self.two_state:
             if g1 <= 0.0:
                 return Step(STOP, True, measured)
             v = cfg.jaw_position.fast_velocity if g1 > cfg.jaw_position.slow_gap else cfg.jaw_position.slow_velocity
             return Step(Command(jaw=-v), False, measured)
-        # The images show contact, or the gap has closed to the object's length (a blurred, noisy view
-        # may never read the last fraction of a pixel of background).
-        if any(gap.contact) or g1 <= (0.0 if self._end_gap is None else self._end_gap):
+        # Each jaw's gap to the object's end it faces (the object stays put until a jaw touches it).
+        near = min(self.ends[0] - gap.faces[0], gap.faces[1] - self.ends[1]) * res
+        measured["near_gap"] = near
+        # The images show contact, or the nearer gap has closed (a blurred, noisy view may never read
+        # the last fraction of a pixel of background).
+        if any(gap.contact) or near <= (cfg.jaw_position.end_gap if self._end_gap is None else self._end_gap):
             return Step(STOP, True, measured, _components("jaw", self.ctrl))
-        u = self.ctrl.update(g1 - self.target)
+        u = self.ctrl.update(near - self.target)
         return Step(Command(jaw=-u), False, measured, _components("jaw", self.ctrl))
 
 
@@ -330,12 +358,13 @@ class _ForceLoop(StageBase):
 
     def measure(self, loop: Loop, frame: np.ndarray) -> tuple[float, dict[str, Any]]:
         cam, vision = loop.frame_camera, loop.vision
-        frame = vision.observe(frame, cam).frame
+        view = vision.observe(frame, cam)
+        frame = view.frame
         lv = vision.levels(frame)
         gap = vision.gap(frame, cam, vision.find_jaws(frame, lv, cam), lv)
         g2 = gap.gap * cam.position_resolution
         force = loop.calibration.force(g2)
-        return force, {"gap": g2, "force": force, "contact_upper": gap.contact[0], "contact_lower": gap.contact[1]}
+        return force, {"gap": g2, "force": force, "contact_left": gap.contact[0], "contact_right": gap.contact[1], **_features(view, gap)}
 
     def command(self, loop: Loop, force: float) -> Command:
         u = loop.force_controller.update(loop.cfg.reference_force - force)

@@ -1,15 +1,22 @@
 """``mvsim-playback``: single-frame check and continuous play of a recorded run (paper Sec. 4).
 
-    mvsim-playback RUN_DIR --frame N [--out frame.png]
-    mvsim-playback RUN_DIR --video out.mp4 [--speed 2]
+    mvsim-playback RUN_DIR --frame N [--out frame.png] [--overlay]
+    mvsim-playback RUN_DIR --video [out.mp4|out.webm|out.gif] [--speed 2] [--overlay]
 
-Reads only the run's files: ``images.mcap`` for the frames and
-``state.mcap`` for the stage and the measured and true force drawn on them;
-a run that did not finish is played from its ``.part`` files, as far as they go.
+Reads only the run's files: ``images.mcap`` for the frames and ``state.mcap``
+for the stage, the measured and true values written beside each frame, and,
+with ``--overlay``, what the vision measured drawn on it (the tip region, the
+jaws' inner faces, the object's ends, the tips and the object's centre). A
+scale bar comes from the camera's recorded resolution. Videos are H.264 MP4 or
+VP9 WebM (both play in browsers; the encoder is the ffmpeg that the
+imageio-ffmpeg wheel ships) or GIF. Outputs go next to the run unless a path
+is given. A run that did not finish is played from its ``.part`` files, as far
+as they go.
 """
 
 from __future__ import annotations
 
+import math
 import sys
 from pathlib import Path
 
@@ -20,7 +27,10 @@ from mvsim.cmdline import EXIT_FAILED, EXIT_INPUT, Parser, os_error
 from mvsim.recorder import Scan, image_file, read_frames, read_state, state_file
 from mvsim.runio import write_bytes_atomic
 
-VIDEO_SUFFIXES = (".mp4",)
+VIDEO_FORMATS = {".mp4": "H.264", ".webm": "VP9", ".gif": "GIF"}
+GIF_WIDTH, GIF_FPS = 480, 12  # a GIF has no inter-frame compression: small and slow keeps it a few MB
+TEXT, BOX = (255, 255, 255), (30, 30, 30)  # white on dark grey: readable on the light background and the dark jaws
+MEASURED, TRUE = (0, 200, 255), (80, 220, 80)  # BGR: measured orange, true green
 
 
 class PlaybackError(ValueError):
@@ -36,18 +46,102 @@ def _state_at(state, t: float) -> dict:
     return state.iloc[max(i, 0)].to_dict()
 
 
-def annotate(frame: np.ndarray, record: dict, index: int) -> np.ndarray:
-    """BGR frame with the stage, time and forces written on it."""
+def _value(record: dict, key: str) -> float | None:
+    v = record.get(key)
+    if v is None or isinstance(v, (list, str, bool)) or (isinstance(v, float) and math.isnan(v)):
+        return None
+    return float(v)
+
+
+def _points(record: dict, key: str) -> np.ndarray | None:
+    v = record.get(key)
+    if not isinstance(v, list) or not v:
+        return None
+    try:
+        return np.asarray(v, dtype=float).reshape(-1, 2)
+    except (TypeError, ValueError):
+        return None
+
+
+def _label(img: np.ndarray, lines: list[str], origin: tuple[int, int], scale: float) -> None:
+    """Text lines in a dark box: readable on any part of the frame."""
+    thick = max(1, int(round(2 * scale)))
+    sizes = [cv2.getTextSize(line, cv2.FONT_HERSHEY_SIMPLEX, scale, thick)[0] for line in lines]
+    step = int(max(s[1] for s in sizes) * 1.7)
+    x, y = origin
+    w = max(s[0] for s in sizes) + int(16 * scale)
+    overlay = img.copy()
+    cv2.rectangle(overlay, (x, y), (x + w, y + step * len(lines) + int(10 * scale)), BOX, -1)
+    cv2.addWeighted(overlay, 0.75, img, 0.25, 0, dst=img)
+    for k, line in enumerate(lines):
+        cv2.putText(img, line, (x + int(8 * scale), y + step * (k + 1)), cv2.FONT_HERSHEY_SIMPLEX, scale, TEXT, thick, cv2.LINE_AA)
+
+
+def _scale_bar(img: np.ndarray, resolution: float | None, scale: float) -> None:
+    """A bar of a round length (1-2-5 x 10^n um) about a fifth of the frame wide, bottom right."""
+    if not resolution or resolution <= 0:
+        return
+    h, w = img.shape[:2]
+    target = 0.2 * w * resolution * 1e6  # um
+    base = 10 ** math.floor(math.log10(target))
+    length = max(m * base for m in (1, 2, 5) if m * base <= target)
+    px = int(round(length / (resolution * 1e6)))
+    x1, y = w - int(30 * scale), h - int(30 * scale)
+    cv2.rectangle(img, (x1 - px - int(10 * scale), y - int(40 * scale)), (x1 + int(10 * scale), y + int(12 * scale)), BOX, -1)
+    cv2.line(img, (x1 - px, y), (x1, y), TEXT, max(2, int(4 * scale)))
+    text = f"{length:g} um"
+    size = cv2.getTextSize(text, cv2.FONT_HERSHEY_SIMPLEX, 0.8 * scale, 2)[0]
+    cv2.putText(img, text, (x1 - px // 2 - size[0] // 2, y - int(12 * scale)), cv2.FONT_HERSHEY_SIMPLEX, 0.8 * scale, TEXT, max(1, int(2 * scale)), cv2.LINE_AA)
+
+
+def _draw_features(img: np.ndarray, record: dict) -> None:
+    """What the vision measured in this frame, in the image (recorded by the stages in px)."""
+    thick = max(1, img.shape[1] // 500)
+    roi = _points(record, "measured.roi_px")
+    if roi is not None and len(roi) == 4:
+        cv2.polylines(img, [np.round(roi).astype(np.int32)], True, MEASURED, thick, cv2.LINE_AA)
+    for key in ("measured.face_left_px", "measured.face_right_px"):
+        face = _points(record, key)
+        if face is not None and len(face) == 2:
+            cv2.line(img, tuple(np.round(face[0]).astype(int)), tuple(np.round(face[1]).astype(int)), MEASURED, thick + 1, cv2.LINE_AA)
+    ends = _points(record, "measured.object_ends_px")
+    if ends is not None:
+        for u, v in ends:
+            cv2.line(img, (int(u) - 40, int(round(v))), (int(u) + 40, int(round(v))), MEASURED, thick + 1, cv2.LINE_AA)
+    for ku, kv, marker in (("measured.object_u", "measured.object_v", cv2.MARKER_CROSS), ("measured.tips_u", "measured.tips_v", cv2.MARKER_TILTED_CROSS)):
+        u, v = _value(record, ku), _value(record, kv)
+        if u is not None and v is not None:
+            cv2.drawMarker(img, (int(round(u)), int(round(v))), MEASURED, marker, 30, thick + 1)
+
+
+def _lines(record: dict, index: int) -> list[str]:
+    """The frame's number, time and stage, and each measured value beside the truth."""
+    out = [f"frame {index}   t = {record['t']:.3f} s   {record.get('stage', '?')}"]
+
+    def both(name: str, measured: str, true: str, factor: float, unit: str) -> None:
+        m, t = _value(record, measured), _value(record, true)
+        if m is None:  # not measured in this stage
+            return
+        fm = f"{m * factor:8.2f}" if m is not None else "       -"
+        ft = f"{t * factor:8.2f}" if t is not None else "       -"
+        out.append(f"{name:<7} measured {fm}  true {ft} {unit}")
+
+    both("force", "measured.force", "true.contact_force", 1e6, "uN")
+    both("gap G2", "measured.gap", "true.jaw_gap", 1e6, "um")
+    both("length", "measured.object_length", "true.object_length", 1e6, "um")
+    both("error x", "measured.error_x", "true.error_x", 1e6, "um")
+    both("error y", "measured.error_y", "true.error_y", 1e6, "um")
+    return out
+
+
+def annotate(frame: np.ndarray, record: dict, index: int, overlay: bool = False) -> np.ndarray:
+    """BGR frame with the stage, time, measured and true values and a scale bar (and, with ``overlay``, the vision's features)."""
     img = cv2.cvtColor(frame, cv2.COLOR_GRAY2BGR)
-    lines = [f"#{index}  t = {record['t']:.3f} s  {record.get('stage', '?')}"]
-    measured, true = record.get("measured.force"), record.get("true.contact_force")
-    if measured is not None and not (isinstance(measured, float) and np.isnan(measured)):
-        lines.append(f"force measured {measured * 1e6:6.2f} uN   true {true * 1e6:6.2f} uN")
-    elif true is not None:
-        lines.append(f"force true {true * 1e6:6.2f} uN")
-    for k, text in enumerate(lines):
-        cv2.putText(img, text, (20, 40 + 38 * k), cv2.FONT_HERSHEY_SIMPLEX, 1.0, (0, 0, 0), 5, cv2.LINE_AA)
-        cv2.putText(img, text, (20, 40 + 38 * k), cv2.FONT_HERSHEY_SIMPLEX, 1.0, (0, 215, 255), 2, cv2.LINE_AA)
+    scale = img.shape[1] / 1000.0
+    if overlay:
+        _draw_features(img, record)
+    _label(img, _lines(record, index), (int(12 * scale), int(12 * scale)), 0.8 * scale)
+    _scale_bar(img, _value(record, "camera.resolution"), scale)
     return img
 
 
@@ -64,41 +158,86 @@ def _state(path: Path | None):
     return read_state(path) if path is not None else pd.DataFrame()
 
 
-def write_frame(run_dir: Path, index: int, out: Path) -> Path:
+def write_frame(run_dir: Path, index: int, out: Path, overlay: bool = False) -> Path:
     images, states = _sources(run_dir)
     state = _state(states)
     scan = Scan(images)
     for t, i, frame in read_frames(images, [index], scan):
-        ok, png = cv2.imencode(".png", annotate(frame, _state_at(state, t), i))
+        ok, png = cv2.imencode(".png", annotate(frame, _state_at(state, t), i, overlay))
         if not ok:
             raise RuntimeError("PNG encoding failed")
         write_bytes_atomic(out, png.tobytes())
         return out
     n = scan.messages
     partial = f" ({scan.problem})" if scan.problem else ""
-    raise PlaybackError(f"frame {index} is not in {images}: it holds frames 0 to {n - 1}{partial}" if n else f"{images} holds no frames{partial}")
+    raise PlaybackError(f"frame {index} is not in the recording: valid frames are 0 to {n - 1}{partial}" if n else f"{images} holds no frames{partial}")
 
 
-def write_video(run_dir: Path, out: Path, speed: float) -> int:
+def _ffmpeg_writer(path: Path, size: tuple[int, int], fps: float):
+    import imageio_ffmpeg
+
+    if path.suffix == ".mp4":
+        codec, params = "libx264", ["-pix_fmt", "yuv420p", "-crf", "20", "-preset", "veryfast", "-movflags", "+faststart"]
+    else:
+        codec, params = "libvpx-vp9", ["-pix_fmt", "yuv420p", "-b:v", "0", "-crf", "32", "-row-mt", "1", "-deadline", "realtime", "-cpu-used", "8"]
+    writer = imageio_ffmpeg.write_frames(str(path), size, fps=fps, codec=codec, pix_fmt_in="rgb24", output_params=params,
+                                         macro_block_size=2, ffmpeg_log_level="error")
+    writer.send(None)
+    return writer
+
+
+def write_video(run_dir: Path, out: Path, speed: float, overlay: bool = False) -> int:
+    """Write the recording as a video at ``speed`` x real time; returns the frames written."""
     images, states = _sources(run_dir)
     state = _state(states)
-    times = state["t"].to_numpy() if "t" in state else np.array([])
-    period = float(np.median(np.diff(times))) if times.size > 1 else 1.0
-    frames = list(read_frames(images))
-    if not frames:
+    frames = read_frames(images)
+    first = next(frames, None)
+    if first is None:
         raise PlaybackError(f"{images} holds no frames")
-    step = float(np.median(np.diff([f[0] for f in frames]))) if len(frames) > 1 else period
-    fps = max(1.0, speed / step)
-    h, w = frames[0][2].shape
+    second = next(frames, None)
+    step = (second[0] - first[0]) if second is not None else 1.0
+    fps = max(1.0, speed / step) if step > 0 else 30.0
+    keep_every = 1
+    if out.suffix == ".gif" and fps > GIF_FPS:
+        keep_every = int(math.ceil(fps / GIF_FPS))
+        fps = fps / keep_every
     tmp = out.with_name(f".{out.stem}.tmp{out.suffix}")
-    writer = cv2.VideoWriter(str(tmp), cv2.VideoWriter_fourcc(*"mp4v"), fps, (w, h))
-    if not writer.isOpened():
-        raise RuntimeError(f"cannot open a video writer for {out}")
-    for t, i, frame in frames:
-        writer.write(annotate(frame, _state_at(state, t), i))
-    writer.release()
-    tmp.replace(out)
-    return len(frames)
+    count = 0
+
+    def all_frames():
+        yield first
+        if second is not None:
+            yield second
+        yield from frames
+
+    try:
+        if out.suffix == ".gif":
+            from PIL import Image
+
+            pictures = []
+            for k, (t, i, frame) in enumerate(all_frames()):
+                if k % keep_every:
+                    continue
+                img = annotate(frame, _state_at(state, t), i, overlay)
+                h, w = img.shape[:2]
+                small = cv2.resize(img, (GIF_WIDTH, int(round(h * GIF_WIDTH / w))), interpolation=cv2.INTER_AREA)
+                pictures.append(Image.fromarray(small[:, :, ::-1]).convert("P", palette=Image.Palette.ADAPTIVE, colors=64))
+            pictures[0].save(tmp, format="GIF", save_all=True, append_images=pictures[1:], duration=int(round(1000 / fps)), loop=0, optimize=True)
+            count = len(pictures)
+        else:
+            h, w = first[2].shape
+            writer = _ffmpeg_writer(tmp, (w, h), fps)
+            try:
+                for t, i, frame in all_frames():
+                    writer.send(np.ascontiguousarray(annotate(frame, _state_at(state, t), i, overlay)[:, :, ::-1]))
+                    count += 1
+            finally:
+                writer.close()
+        tmp.replace(out)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return count
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -106,9 +245,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("run_dir", type=Path)
     group = parser.add_mutually_exclusive_group(required=True)
     group.add_argument("--frame", type=int, help="write frame N (0-based) as PNG")
-    group.add_argument("--video", type=Path, help="write the recording as an MP4 video")
+    group.add_argument("--video", type=Path, nargs="?", const=Path(""), metavar="FILE",
+                       help="write the recording as a video: .mp4 (H.264), .webm (VP9) or .gif (default RUN_DIR/playback.mp4)")
     parser.add_argument("--out", type=Path, help="PNG path for --frame (default RUN_DIR/frame_N.png)")
     parser.add_argument("--speed", type=float, default=1.0, help="playback speed for --video (x real time)")
+    parser.add_argument("--overlay", action="store_true", help="draw what the vision measured on each frame")
     args = parser.parse_args(argv)
     if not args.run_dir.is_dir():
         parser.error(f"{args.run_dir} is not a run directory")
@@ -116,15 +257,18 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--speed must be a positive number (got {args.speed})")
     if args.frame is not None and args.frame < 0:
         parser.error(f"--frame must be >= 0 (got {args.frame})")
-    if args.video is not None and args.video.suffix.lower() not in VIDEO_SUFFIXES:
-        parser.error(f"--video {args.video}: the format must be one of {', '.join(VIDEO_SUFFIXES)}")
+    video = None
+    if args.video is not None:
+        video = args.run_dir / "playback.mp4" if str(args.video) in ("", ".") else args.video
+        if video.suffix.lower() not in VIDEO_FORMATS:
+            parser.error(f"--video {video}: the format must be one of {', '.join(VIDEO_FORMATS)}")
     try:
         if args.frame is not None:
-            out = write_frame(args.run_dir, args.frame, args.out or args.run_dir / f"frame_{args.frame}.png")
+            out = write_frame(args.run_dir, args.frame, args.out or args.run_dir / f"frame_{args.frame}.png", args.overlay)
             print(f"wrote {out}")
         else:
-            n = write_video(args.run_dir, args.video, args.speed)
-            print(f"wrote {args.video} ({n} frames)")
+            n = write_video(args.run_dir, video, args.speed, args.overlay)
+            print(f"wrote {video} ({n} frames, {VIDEO_FORMATS[video.suffix.lower()]})")
     except PlaybackError as exc:
         print(f"mvsim-playback: error: {exc}", file=sys.stderr)
         return EXIT_INPUT

@@ -6,6 +6,7 @@ views with their annotations; ``run`` is the ``task=preview`` job.
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 import cv2
@@ -18,6 +19,8 @@ from mvsim.render import Renderer
 from mvsim.runio import write_bytes_atomic, write_json_atomic
 from mvsim.seeding import component_rng
 from mvsim.validate import zoomed_view_problem
+
+log = logging.getLogger("mvsim")  # what a run says: the command line shows it and writes cli.log
 
 
 def cameras(cfg: Config) -> tuple[Camera, Camera]:
@@ -114,8 +117,8 @@ def run(cfg: Config, out_dir: Path) -> dict:
         raise RuntimeError("PNG encoding failed")
     write_bytes_atomic(out_dir / "preview.png", png.tobytes())
     write_json_atomic(out_dir / "metrics.json", {"preview": table})
-    print(format_table(table))
+    log.info(format_table(table))
     if problem is not None:
-        print(f"warning: {problem}: this zoom does not suit the closed loop")
-    print(f"wrote {out_dir / 'preview.png'}")
+        log.warning(f"warning: {problem}: this zoom does not suit the closed loop")
+    log.info(f"wrote {out_dir / 'preview.png'}")
     return table

@@ -1,7 +1,8 @@
 """Recording to MCAP, and reading it back, complete or not.
 
 A run writes two files, so that reading the scalar state never touches image
-chunks: ``images.mcap`` (``/camera/image``, ``foxglove.RawImage`` mono8) and
+chunks: ``images.mcap`` (``/camera/image``, ``foxglove.RawImage`` mono8, and
+``/camera/calibration``, ``foxglove.CameraCalibration`` of each frame's camera) and
 ``state.mcap`` (``/state``, one JSON message a control period on the named
 schema ``mvsim.State``, plus metadata records). While the run goes on they are
 ``state.mcap.part`` and ``images.mcap.part``, flushed to disk at least every
@@ -22,32 +23,22 @@ from typing import Any, Iterator
 
 import numpy as np
 import pandas as pd
-from foxglove.messages import RawImage, Timestamp
+from foxglove.messages import CameraCalibration, RawImage, Timestamp
 from mcap.exceptions import McapError
 from mcap.records import Channel, Footer, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
 
+from mvsim.fields import state_schema
 from mvsim.interrupt import critical
 
 FLUSH_INTERVAL = 1.0  # s of simulated time between flushes to disk
 PART = ".part"
 STATE_TOPIC = "/state"
 IMAGE_TOPIC = "/camera/image"
-STATE_SCHEMA = {
-    "title": "mvsim.State",
-    "description": "One control period of an mvsim run, SI units: time, stage, measured and true values, commands, controller components.",
-    "type": "object",
-    "properties": {
-        "t": {"type": "number", "description": "simulated time, s"},
-        "stage": {"type": "string"},
-        "measured": {"type": "object"},
-        "true": {"type": "object"},
-        "command": {"type": "object"},
-        "controller": {"type": "object"},
-        "camera": {"type": "object"},
-    },
-}
+CALIBRATION_TOPIC = "/camera/calibration"  # foxglove.CameraCalibration of each recorded frame's camera
+# The state messages' schema, every field with its unit (mvsim/fields.py).
+STATE_SCHEMA = state_schema()
 
 
 def image_policy(spec: str) -> int:
@@ -71,7 +62,7 @@ class Memory:
     def __init__(self) -> None:
         self.records: list[dict[str, Any]] = []
 
-    def frame(self, t: float, frame: np.ndarray) -> None:
+    def frame(self, t: float, frame: np.ndarray, intrinsics: np.ndarray | None = None) -> None:
         pass
 
     def state(self, record: dict[str, Any]) -> None:
@@ -148,6 +139,8 @@ class Recorder(Memory):
             s = RawImage.get_schema()
             image_schema = self._images.writer.register_schema(s.name, s.encoding, s.data)
             self._image_channel = self._images.writer.register_channel(IMAGE_TOPIC, "protobuf", image_schema)
+            c = CameraCalibration.get_schema()
+            self._calibration_channel = self._images.writer.register_channel(CALIBRATION_TOPIC, "protobuf", self._images.writer.register_schema(c.name, c.encoding, c.data))
         self._files = [f for f in (self._state, self._images) if f is not None]
 
     def __enter__(self) -> "Recorder":
@@ -156,17 +149,24 @@ class Recorder(Memory):
     def __exit__(self, *exc) -> None:
         self.abandon()
 
-    def frame(self, t: float, frame: np.ndarray) -> None:
-        """Log a mono8 frame taken at ``t`` (s), if the policy keeps it."""
+    def frame(self, t: float, frame: np.ndarray, intrinsics: np.ndarray | None = None) -> None:
+        """Log a mono8 frame taken at ``t`` (s), if the policy keeps it, with its camera's 3x3 intrinsic matrix (px)."""
         k = self._frames
         self._frames += 1
         if not self.every or k % self.every:
             return
         ns = _ns(t)
         h, w = frame.shape
-        msg = RawImage(timestamp=Timestamp(ns // 10**9, ns % 10**9), frame_id="camera", width=w, height=h, encoding="mono8", step=w, data=frame.tobytes())
+        stamp = Timestamp(ns // 10**9, ns % 10**9)
+        msg = RawImage(timestamp=stamp, frame_id="camera", width=w, height=h, encoding="mono8", step=w, data=frame.tobytes())
         with critical(), _naming(self._images.part):
             self._images.writer.add_message(self._image_channel, log_time=ns, data=msg.encode(), publish_time=ns, sequence=k)
+            if intrinsics is not None:
+                K = [float(x) for x in np.asarray(intrinsics, dtype=float).ravel()]
+                P = [K[0], K[1], K[2], 0.0, K[3], K[4], K[5], 0.0, K[6], K[7], K[8], 0.0]
+                cal = CameraCalibration(timestamp=stamp, frame_id="camera", width=w, height=h, distortion_model="plumb_bob", D=[0.0] * 5, K=K,
+                                        R=[1.0, 0, 0, 0, 1.0, 0, 0, 0, 1.0], P=P)
+                self._images.writer.add_message(self._calibration_channel, log_time=ns, data=cal.encode(), publish_time=ns, sequence=k)
 
     def state(self, record: dict[str, Any]) -> None:
         """Log one period's state (JSON-serialisable, SI)."""

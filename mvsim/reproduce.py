@@ -3,8 +3,9 @@
 Writes ``runs/plan.json`` (every experiment, its run count and sweep
 directory) first, then runs each experiment of conf/experiment/ as a Hydra
 multirun (joblib launcher, ``--jobs`` worker processes) into
-``runs/<experiment>/``, showing runs done of total with the elapsed time, then
-builds ``index.html`` and ``report.pdf`` from the runs.
+``runs/<experiment>/``, showing runs done of total with the elapsed time and an
+ETA, then builds the report (:mod:`mvsim.reporting`) from every run there:
+``--only`` updates those experiments and keeps the others' runs in the report.
 
 A rerun resumes: runs that finished with the same resolved config are kept,
 everything else (missing, interrupted, killed, changed) runs again. ``--fresh``
@@ -24,7 +25,7 @@ from pathlib import Path
 
 from omegaconf import OmegaConf
 
-from mvsim import interrupt, report
+from mvsim import interrupt, reporting
 from mvsim.cmdline import EXIT_FAILED, Parser, os_error
 from mvsim.runio import write_json_atomic
 from mvsim.runs import PLAN
@@ -49,7 +50,32 @@ def finished(sweep_dir: Path) -> int:
     return sum(1 for p in sweep_dir.glob("*/") if (read_status(p) or {}).get("status") not in (None, "running"))
 
 
-def run_experiment(name: str, sweep_dir: Path, jobs: int, fresh: bool, done_before: int, total: int, t0: float) -> int:
+class _Progress:
+    """Runs done of total with the elapsed time and an ETA: one bar on a terminal, a line per change otherwise."""
+
+    def __init__(self, total: int, t0: float):
+        self.total, self.t0 = total, t0
+        self.bar = None
+        if sys.stdout.isatty():
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, unit="run", file=sys.stdout, dynamic_ncols=True)
+
+    def show(self, done: int, name: str) -> None:
+        if self.bar is not None:
+            self.bar.set_description_str(name, refresh=False)
+            self.bar.update(done - self.bar.n)
+            return
+        elapsed = time.perf_counter() - self.t0
+        eta = f", ETA {elapsed / done * (self.total - done):.0f} s" if done else ""
+        print(f"  runs done {done}/{self.total}  ({name})  elapsed {elapsed:.0f} s{eta}", flush=True)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def run_experiment(name: str, sweep_dir: Path, jobs: int, fresh: bool, done_before: int, progress: _Progress) -> int:
     mvsim = Path(sys.executable).with_name("mvsim")
     cmd = [str(mvsim), "-m", f"experiment={name}", f"hydra.sweep.dir={sweep_dir}", f"hydra.launcher.n_jobs={jobs}", "overwrite=true" if fresh else "resume=true"]
     sweep_dir.parent.mkdir(parents=True, exist_ok=True)
@@ -60,7 +86,7 @@ def run_experiment(name: str, sweep_dir: Path, jobs: int, fresh: bool, done_befo
             while proc.poll() is None:
                 done = done_before + finished(sweep_dir)
                 if done != last:
-                    print(f"  runs done {done}/{total}  ({name})  elapsed {time.perf_counter() - t0:.0f} s", flush=True)
+                    progress.show(done, name)
                     last = done
                 time.sleep(0.5)
         except interrupt.Interrupted:
@@ -77,6 +103,14 @@ def _stop(proc: subprocess.Popen) -> None:
     except subprocess.TimeoutExpired:
         proc.kill()
         proc.wait()
+
+
+def _read_plan(runs_dir: Path) -> list[dict] | None:
+    from mvsim.runio import read_json
+
+    plan, _ = read_json(runs_dir / PLAN)
+    experiments = plan.get("experiments") if isinstance(plan, dict) else None
+    return [e for e in experiments if isinstance(e, dict)] if isinstance(experiments, list) else None
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -105,20 +139,27 @@ def _reproduce(args) -> int:
     runs_dir.mkdir(parents=True, exist_ok=True)
     sizes = {n: experiment_size(n) for n in names}
     total = sum(sizes.values())
-    write_json_atomic(runs_dir / PLAN, {"experiments": [{"name": n, "runs": sizes[n], "dir": n} for n in names]})
-    print(f"mvsim-reproduce: {len(names)} experiments, {total} runs, {args.jobs} jobs -> {args.out}" + ("" if args.fresh else " (finished runs are kept)"))
+    # --only updates those experiments: the plan keeps the others that ran before, and the report has them all.
+    kept = [e for e in (_read_plan(runs_dir) or []) if e.get("name") not in names and (runs_dir / str(e.get("dir"))).is_dir()]
+    write_json_atomic(runs_dir / PLAN, {"experiments": kept + [{"name": n, "runs": sizes[n], "dir": n} for n in names]})
+    print(f"mvsim-reproduce: {len(names)} experiments, {total} runs, {args.jobs} jobs -> {args.out}" + ("" if args.fresh else " (finished runs are kept)")
+          + (f"; the report keeps {', '.join(e['name'] for e in kept)}" if kept else ""))
     t0 = time.perf_counter()
     done = 0
     failed = []
-    for name in names:
-        sweep = runs_dir / name
-        rc = run_experiment(name, sweep, args.jobs, args.fresh, done, total, t0)
-        done += finished(sweep)
-        if rc != 0:
-            failed.append(name)
-            print(f"  {name}: mvsim exited {rc}; see {runs_dir / (name + '.log')}", flush=True)
+    progress = _Progress(total, t0)
+    try:
+        for name in names:
+            sweep = runs_dir / name
+            rc = run_experiment(name, sweep, args.jobs, args.fresh, done, progress)
+            done += finished(sweep)
+            if rc != 0:
+                failed.append(name)
+                print(f"  {name}: mvsim exited {rc}; see {runs_dir / (name + '.log')}", flush=True)
+    finally:
+        progress.close()
     print(f"  runs done {done}/{total}  elapsed {time.perf_counter() - t0:.0f} s", flush=True)
-    summary = report.build([runs_dir], args.out)
+    summary = reporting.build([runs_dir], args.out)
     wall = time.perf_counter() - t0
     size = sum(p.stat().st_size for p in args.out.rglob("*") if p.is_file())
     print(f"report: {args.out / 'index.html'} and {args.out / 'report.pdf'} ({summary['runs']} runs, {summary['failed']} failed or incomplete)")

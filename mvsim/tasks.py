@@ -6,11 +6,12 @@ files into the run directory: complete or absent.
 
 from __future__ import annotations
 
+import logging
 import dataclasses
 from dataclasses import dataclass
 import json
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 from omegaconf import OmegaConf
@@ -30,13 +31,24 @@ from mvsim.seeding import component_rng
 from mvsim.validate import linear_squeeze_range
 from mvsim.vision import FLAT_FIELD_FRAMES, Vision
 
+log = logging.getLogger("mvsim")  # what a run says: the command line shows it and writes cli.log
+
 
 @dataclass
 class Progress:
-    """How far a run has got: the last control period's simulated time (s) and stage."""
+    """How far a run has got: the last control period's simulated time (s) and stage.
+
+    ``listener(t, stage)``, if given, hears every period (the command line's progress bar).
+    """
 
     t: float | None = None
     stage: str | None = None
+    listener: Callable[[float, str], None] | None = None
+
+    def update(self, t: float, stage: str) -> None:
+        self.t, self.stage = t, stage
+        if self.listener is not None:
+            self.listener(t, stage)
 
 
 # -- calibration ---------------------------------------------------------------------------------
@@ -83,11 +95,7 @@ def calibrate(cfg: Config, recorder: Memory | None = None, auto: bool = False, p
     completed, failed, reason = loop.run(stages)
     if not completed:
         raise CalibrationFailure(f"calibration failed in {failed}: {reason}")
-    df = to_frame(recorder.records)
-    rows = df[df["stage"] == "squeeze"]
-    touching = rows[(rows["true.contact_left"] & rows["true.contact_right"]) & (rows["true.contact_force"] > 1e-6)]
-    gap = touching["measured.gap"].to_numpy()
-    force = touching["true.contact_force"].to_numpy()
+    gap, force = vbfm.squeeze_pairs(to_frame(recorder.records))
     if gap.size < 3:
         raise CalibrationFailure(f"only {gap.size} samples in the squeeze: lower calibration.jaw_velocity or raise sample_hz")
     return vbfm.fit(gap, force, velocity), {"gap": gap, "force": force}, loop
@@ -104,15 +112,15 @@ def run_calibration(cfg: Config, out_dir: Path, progress: Progress) -> dict:
             recorder.close({"config": {"yaml": OmegaConf.to_yaml(OmegaConf.structured(cfg))}})
             m = {"calibration": None, "completed": False, "failure": str(exc)}
             write_json_atomic(out_dir / "metrics.json", m)
-            print(f"calibration failed: {exc}")
+            log.info(f"calibration failed: {exc}")
             return m
         summary = cal.summary()
         recorder.close({"config": {"yaml": OmegaConf.to_yaml(OmegaConf.structured(cfg))}, "calibration": {k: json.dumps(v) for k, v in summary.items()}})
     plots.save_calibration(out_dir / "calibration.png", pairs["gap"], pairs["force"], cal, cfg.object.stiffness, cfg.object.diameter)
     write_json_atomic(out_dir / "calibration.json", summary)
     write_json_atomic(out_dir / "metrics.json", {"calibration": summary})
-    print(f"F = {cal.slope_N_per_m:.4f} L + {cal.intercept_N:.7f}  (N, m)   r2 = {cal.r2:.6f}   n = {cal.n_points}")
-    print(f"slope vs object.stiffness: {(-cal.slope_N_per_m / cfg.object.stiffness - 1) * 100:+.3f} %")
+    log.info(f"F = {cal.slope_N_per_m:.4f} L + {cal.intercept_N:.7f}  (N, m)   r2 = {cal.r2:.6f}   n = {cal.n_points}")
+    log.info(f"slope vs object.stiffness: {(-cal.slope_N_per_m / cfg.object.stiffness - 1) * 100:+.3f} %")
     return summary
 
 
@@ -187,7 +195,7 @@ def run_episode(cfg: Config, out_dir: Path, progress: Progress) -> dict:
         m = {"completed": False, "failed_stage": "calibration", "failure": str(exc), "stages": {}}
         m.update({k: None for k in ("gripper_position", "camera_control", "jaw_position", "force_control", "hold", "release")})
         write_json_atomic(out_dir / "metrics.json", m)
-        print(format_summary(m))
+        log.info(format_summary(m))
         return m
     with Recorder(out_dir, image_policy(cfg.record.images)) as recorder:
         loop = Loop(cfg, cal, recorder, progress)
@@ -195,7 +203,7 @@ def run_episode(cfg: Config, out_dir: Path, progress: Progress) -> dict:
         m = episode_metrics(cfg, loop, completed, failed, reason, cal)
         recorder.close({"config": {"yaml": OmegaConf.to_yaml(OmegaConf.structured(cfg))}, "metrics": {"json": json.dumps(m)}})
     write_json_atomic(out_dir / "metrics.json", m)
-    print(format_summary(m))
+    log.info(format_summary(m))
     return m
 
 
@@ -238,5 +246,5 @@ def run_stability(cfg: Config, out_dir: Path, progress: Progress) -> dict:
     result = {"noise_std": noise, "sensor": cfg.camera.sensor.model, "repeats": cfg.stability.repeats, "true_object_length_um": cfg.object.diameter * 1e6, "true_gap_um": 2 * cfg.gripper.jaw_gap * 1e6, "methods": stats}
     write_json_atomic(out_dir / "metrics.json", {"stability": M.clean(result)})
     for name, s in stats.items():
-        print(f"{name:<13} mean {s['mean_um']:9.3f} um  std {s['std_um']:7.3f}  min {s['min_um']:9.3f}  max {s['max_um']:9.3f}")
+        log.info(f"{name:<13} mean {s['mean_um']:9.3f} um  std {s['std_um']:7.3f}  min {s['min_um']:9.3f}  max {s['max_um']:9.3f}")
     return result

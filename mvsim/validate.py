@@ -360,6 +360,9 @@ def _stage_keys(cfg: Config) -> None:
     _finite("jaw_position.target_gap", jp.target_gap)
     if not -MAX_SIZE <= jp.target_gap <= 0:
         raise ConfigError("jaw_position.target_gap", f"must be <= 0 m, a set point at or past contact (a positive one stops the jaws short of the object), and >= {-MAX_SIZE:g} m (got {jp.target_gap!r})")
+    _non_negative("jaw_position.end_gap", jp.end_gap, MAX_SIZE, "m")
+    if jp.end_gap <= jp.target_gap:
+        raise ConfigError("jaw_position.end_gap", f"must be > jaw_position.target_gap = {jp.target_gap:g} m: the P law only approaches its set point, so the stage would never end (got {jp.end_gap!r})")
     _duration("jaw_position.timeout", jp.timeout)
     if jp.mode not in ("single", "two_state"):
         raise ConfigError("jaw_position.mode", f"must be single or two_state (got {jp.mode!r})")

@@ -41,6 +41,14 @@ class Calibration:
 PAPER = Calibration(slope_N_per_m=-2.7778, intercept_N=0.0013889, r2=1.0, n_points=0, source="paper Eq. 6")
 
 
+def squeeze_pairs(state) -> tuple[np.ndarray, np.ndarray]:
+    """The (measured gap m, true force N) pairs a calibration fits: squeeze periods with both jaws
+    touching and more than 1 uN, from a run's state (a DataFrame of state.mcap)."""
+    rows = state[state["stage"] == "squeeze"]
+    touching = rows[(rows["true.contact_left"].astype(bool) & rows["true.contact_right"].astype(bool)) & (rows["true.contact_force"] > 1e-6)]
+    return touching["measured.gap"].to_numpy(dtype=float), touching["true.contact_force"].to_numpy(dtype=float)
+
+
 def fit(gap: np.ndarray, force: np.ndarray, jaw_velocity: float | None = None) -> Calibration:
     """Least-squares line through (measured gap m, true force N) pairs."""
     gap = np.asarray(gap, dtype=float)

@@ -65,6 +65,11 @@ def _smooth_surface(img: np.ndarray) -> np.ndarray:
     return (basis(uu, vv) @ coef.astype(np.float32)).astype(np.float32)
 
 
+def _blur_reach(blur_px: float) -> int:
+    """Rows past a binarized edge that a Gaussian blur of ``blur_px`` (sigma, px) still darkens: 3 sigma."""
+    return int(math.ceil(3.0 * blur_px)) if blur_px >= _SHARP_BLUR_PX else 0
+
+
 def _turn_margins(w: int, h: int) -> tuple[int, int]:
     """Margins (u, v), px, that hold a w x h image turned by up to _MAX_TURN about its centre."""
     c, s = math.cos(_MAX_TURN), math.sin(_MAX_TURN)
@@ -131,6 +136,8 @@ class Gap:
     upper_width: float
     lower_width: float
     contact: tuple[bool, bool]  # upper, lower jaw touching the object
+    faces: tuple[float, float] = (math.nan, math.nan)  # rows of the upper and lower inner faces (center_point)
+    roi: "Box | None" = None  # the tip region the gap was measured in
 
 
 def _edge_peak(img: np.ndarray, row: np.ndarray, sign: int) -> np.ndarray:
@@ -387,11 +394,21 @@ class Vision:
         return (u, v, area)
 
     def object_length(self, frame: np.ndarray, lv: Levels | None = None) -> float:
-        """The object's extent along v (the squeeze axis) through its centre, px.
+        """The object's extent along v (the squeeze axis) through its centre, px (see :meth:`object_ends`)."""
+        top, bottom = self.object_ends(frame, lv)
+        return bottom - top
+
+    def object_ends(self, frame: np.ndarray, lv: Levels | None = None) -> tuple[float, float]:
+        """The rows of the object's two ends along v (the squeeze axis) through its centre, px.
 
         Crop to the object, median-filter and binarize it to find its run in
         the centre column; then place each end to a fraction of a pixel from the
-        raw coverage of the 7 pixels around it (unclipped, so noise averages out).
+        raw coverage of the 7 pixels around it (unclipped, so noise averages out),
+        averaged over the centre column and sqrt(R) on each side (R: half the
+        run, px), less the sag R - sqrt(R^2 - du^2) of a round end there (at
+        most 0.5 px): the noise of 2 sqrt(R) + 1 columns averages out. (A
+        parabola fitted to the ends instead was biased 0.2 px by the drawn
+        outline's polygon facets.)
         """
         lv = lv or self.levels(frame)
         box, u, v, _ = self._locate(frame, lv)
@@ -409,15 +426,21 @@ class Vision:
             raise VisionError("object touches the crop's edge")
         a, b = int(above[-1]) + 1, int(below[0]) - 1  # first and last object row
         # The ends from the unfiltered pixels: a median filter bends the edge of a curved outline.
-        raw = (lv.background - frame[box.v0:box.v1, box.u0 + col].astype(np.float64)) / max(lv.background - lv.object, 1.0)
-        # The window holds a blurred edge's whole transition: 3 px, and 2.5 sigma of the blur last
-        # measured at the jaws' edges.
+        r = max(b - a, 0) / 2.0
+        du = np.arange(-int(math.sqrt(r)), int(math.sqrt(r)) + 1)
+        sag = r - np.sqrt(np.maximum(r * r - du * du, 0.0))
+        cols = box.u0 + col + du
+        if cols[0] < 0 or cols[-1] >= frame.shape[1]:
+            raise VisionError("object too close to the view's edge")
+        raw = (lv.background - frame[box.v0:box.v1, cols].astype(np.float64)) / max(lv.background - lv.object, 1.0)
+        # The window holds a blurred edge's whole transition and the sag: 3 px, and 2.5 sigma of the
+        # blur last measured at the jaws' edges.
         k = 3 + (int(math.ceil(2.5 * self.blur_px)) if self.blur_px >= _SHARP_BLUR_PX else 0)
-        if a - k < 0 or b + k >= raw.size:
+        if a - k < 0 or b + k >= raw.shape[0]:
             raise VisionError("object too close to the crop's edge")
-        top = a + k + 0.5 - raw[a - k : a + k + 1].sum()
-        bottom = b - k - 0.5 + raw[b - k : b + k + 1].sum()
-        return float(bottom - top)
+        top = a + k + 0.5 - (raw[a - k : a + k + 1].sum(axis=0) + sag).mean()
+        bottom = b - k - 0.5 + (raw[b - k : b + k + 1].sum(axis=0) + sag).mean()
+        return float(box.v0 + top), float(box.v0 + bottom)
 
     def object_length_threshold(self, frame: np.ndarray) -> float:
         """The original generation's length: the whole raw frame thresholded, no crop or filter,
@@ -550,11 +573,14 @@ class Vision:
             raise VisionError("jaw inner edge outside the tip region")
         cover = np.clip((background - img) / max(background - level, 1.0), 0.0, 1.0)
         outer = centre + 0.5 - cover[: centre + 1].sum(axis=0)
-        rows = np.arange(n)[:, None]
-        inner = (rows > centre) & (rows <= (last + 2)[None, :])
-        width = (cover * inner).sum(axis=0) + (centre + 0.5 - outer)
         # The blur, measured on every frame (the object's length, measured right after the widths, needs it).
         blur = self.blur_px = self._edge_blur(raw, outer, background, level)
+        # A blurred face's coverage reaches ~3 sigma past the binarized rows: cutting it there made the
+        # widths 0.2 px short per jaw at 2.5 px of blur, and the gap as much too long.
+        reach = 2 + _blur_reach(blur)
+        rows = np.arange(n)[:, None]
+        inner = (rows > centre) & (rows <= np.minimum(last + reach, n - 1)[None, :])
+        width = (cover * inner).sum(axis=0) + (centre + 0.5 - outer)
         if known_width is not None:
             if blur < _SHARP_BLUR_PX:
                 # Sharp edges: each pixel's jaw share is known from the face, the rest splits into
@@ -660,8 +686,10 @@ class Vision:
         box = self.tip_region(frame, camera, jaws)
         cols = slice(box.u0, box.u1)
         h = frame.shape[0]
-        u0, u1 = max(jaws.upper_box.v0 - 3, 0), min(jaws.upper_box.v1 + 8, h)
-        l0, l1 = max(jaws.lower_box.v0 - 8, 0), min(jaws.lower_box.v1 + 3, h)
+        # The bands reach past the blurred outer edges (by the blur last measured), so the coverage sums see all of them.
+        m = _blur_reach(self.blur_px)
+        u0, u1 = max(jaws.upper_box.v0 - 3 - m, 0), min(jaws.upper_box.v1 + 8 + m, h)
+        l0, l1 = max(jaws.lower_box.v0 - 8 - m, 0), min(jaws.lower_box.v1 + 3 + m, h)
         widths = self._widths_for(camera)
         known = widths if widths is not None and min(widths) > 0 else (None, None)
         up = self._jaw_band(frame[u0:u1, cols], int(round(jaws.upper_v)) - u0, lv.background, jaws.level, lv.object, known[0])
@@ -673,15 +701,18 @@ class Vision:
             if widths is None:
                 raise VisionError("jaw widths not measured yet")
             w1, w2 = widths
-            c1, c2 = outer1 + 0.5 * w1, outer2 - 0.5 * w2  # the jaws' centre lines
-            g = float((c2 - c1).mean()) - 0.5 * (w1 + w2)
+            faces = (float((outer1 + w1).mean()), float((outer2 - w2).mean()))
+            g = faces[1] - faces[0]
         else:
-            g = float(((top - low["edge"]) - (up["edge"] + u0)).mean())
+            faces = (float((up["edge"] + u0).mean()), float((top - low["edge"]).mean()))
+            g = faces[1] - faces[0]
         return Gap(
             gap=g,
             upper_width=float(up["width"].mean()),
             lower_width=float(low["width"].mean()),
             contact=(up["contact"], low["contact"]),
+            faces=faces,
+            roi=box,
         )
 
     def measure_widths(self, frame: np.ndarray, camera: Camera, jaws: Jaws | None = None) -> tuple[float, float]:

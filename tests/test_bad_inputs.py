@@ -20,7 +20,7 @@ import pytest
 import yaml
 from omegaconf import DictConfig, OmegaConf
 
-from mvsim import check, playback, report, vbfm
+from mvsim import check, playback, reporting as report, vbfm
 from mvsim.cli import _one_line, run_command
 from mvsim.config import Config
 
@@ -299,6 +299,9 @@ CONFIG_CASES = [
     ("jaw_position.target_gap=1e-6", "jaw_position.target_gap"),
     ("jaw_position.target_gap=-1", "jaw_position.target_gap"),
     ("jaw_position.target_gap=-0.3e-3", "jaw_position.target_gap"),
+    ("jaw_position.end_gap=-1e-6", "jaw_position.end_gap"),
+    ("jaw_position.end_gap=0", "jaw_position.end_gap"),
+    ("jaw_position.end_gap=1", "jaw_position.end_gap"),
     ("jaw_position.timeout=0", "jaw_position.timeout"),
     ("jaw_position.timeout=1e9", "jaw_position.timeout"),
     ("jaw_position.mode=fast", "jaw_position.mode"),
@@ -612,7 +615,7 @@ def test_a_bad_thresholds_file_is_a_one_line_value_error(name, inputs):
 
 
 def test_the_paper_thresholds_load():
-    assert check.load_thresholds(Path(__file__).parents[1] / "conf" / "thresholds" / "paper.yaml")["completed"] == {"equals": True}
+    assert check.load_thresholds(Path(__file__).parents[1] / "mvsim" / "thresholds" / "paper.yaml")["completed"] == {"equals": True}
 
 
 @pytest.mark.parametrize("name,line", [("experiment/bad_yaml.yaml", 4), ("experiment/tab.yaml", 3)])

@@ -80,7 +80,8 @@ def test_state_and_images_open_as_foxglove_mcap(default_run):
         assert [c.topic for c in summary.channels.values()] == ["/state"]
     with open(run_dir / "images.mcap", "rb") as f:
         summary = make_reader(f).get_summary()
-        assert {s.name for s in summary.schemas.values()} == {"foxglove.RawImage"}
+        assert {s.name for s in summary.schemas.values()} == {"foxglove.RawImage", "foxglove.CameraCalibration"}
+        image_channel = next(c.id for c in summary.channels.values() if c.topic == "/camera/image")
     state = read_state(run_dir / "state.mcap")
     assert set(state["stage"]) == set(STAGES)
     assert np.all(np.diff(state["t"].to_numpy()) > 0)
@@ -90,7 +91,7 @@ def test_state_and_images_open_as_foxglove_mcap(default_run):
     frames = list(read_frames(run_dir / "images.mcap", [0, 5]))
     assert [i for _, i, _ in frames] == [0, 5]
     assert frames[0][2].shape == (1000, 1000) and frames[0][2].dtype == np.uint8
-    assert len(state) == summary.statistics.message_count
+    assert len(state) == summary.statistics.channel_message_counts[image_channel]
 
 
 @pytest.mark.slow
@@ -141,7 +142,10 @@ def test_the_same_seeded_episode_twice_gives_identical_state(tmp_path):
     assert messages(dirs[0] / "images.mcap") == messages(dirs[1] / "images.mcap")
     n = len(read_state(dirs[0] / "state.mcap"))
     with open(dirs[0] / "images.mcap", "rb") as f:
-        assert make_reader(f).get_summary().statistics.message_count == math.ceil(n / 5)
+        summary = make_reader(f).get_summary()
+    # Every 5th frame, each with its camera calibration.
+    assert all(count == math.ceil(n / 5) for count in summary.statistics.channel_message_counts.values())
+    assert len(summary.statistics.channel_message_counts) == 2
 
 
 def _gripper_end(config, shift_px=(0.0, 0.0)):
@@ -238,7 +242,48 @@ def test_playback_frame_and_video(default_run, tmp_path):
     assert n == len(read_state(run_dir / "state.mcap"))
     assert fps == pytest.approx(60, rel=0.01)
     proc = subprocess.run([str(playback), str(run_dir), "--frame", "100000"], capture_output=True, text=True)
-    assert proc.returncode == 2 and "frame 100000" in proc.stderr
+    assert proc.returncode == 2 and "frame 100000" in proc.stderr and f"valid frames are 0 to {n - 1}" in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+
+
+def _codec(path) -> str:
+    import subprocess
+
+    import imageio_ffmpeg
+
+    info = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-hide_banner", "-i", str(path)], capture_output=True, text=True).stderr
+    return next(line for line in info.splitlines() if "Video:" in line)
+
+
+def test_playback_writes_videos_browsers_play_and_draws_what_vision_measured(default_run, tmp_path):
+    import subprocess
+
+    import cv2
+
+    run_dir, _ = default_run
+    playback = str(MVSIM.with_name("mvsim-playback"))
+    for name, codec in (("v.mp4", "h264"), ("v.webm", "vp9"), ("v.gif", "gif")):
+        proc = subprocess.run([playback, str(run_dir), "--video", str(tmp_path / name), "--speed", "4"], capture_output=True, text=True)
+        assert proc.returncode == 0, proc.stderr
+        assert codec in _codec(tmp_path / name) and "yuv420p" in _codec(tmp_path / name) if codec != "gif" else True
+    # Next to the run when no path is given.
+    proc = subprocess.run([playback, str(run_dir), "--video"], capture_output=True, text=True)
+    assert proc.returncode == 0 and (run_dir / "playback.mp4").exists(), proc.stderr
+    (run_dir / "playback.mp4").unlink()
+    # The overlay draws the tip region and the faces where the state says the vision found them.
+    state = read_state(run_dir / "state.mcap")
+    k = int(np.nonzero((state["stage"] == "force_control").to_numpy())[0][5])
+    plain, drawn = tmp_path / "plain.png", tmp_path / "drawn.png"
+    for out, extra in ((plain, []), (drawn, ["--overlay"])):
+        assert subprocess.run([playback, str(run_dir), "--frame", str(k), "--out", str(out), *extra], capture_output=True).returncode == 0
+    a, b = cv2.imread(str(plain)).astype(int), cv2.imread(str(drawn)).astype(int)
+    (u0, v0), _, (u1, v1), _ = state["measured.roi_px"].iloc[k]
+    face = state["measured.face_left_px"].iloc[k]
+    row = int(round(face[0][1]))
+    changed = np.abs(a - b).sum(axis=2) > 0
+    assert changed[row, int(u0) + 5 : int(u1) - 5].mean() > 0.9  # the upper face's line
+    assert changed[int(v0) + 5 : int(v1) - 5, int(round(u0))].mean() > 0.9  # the region's left side
+    assert not changed[900:, :400].any()  # nothing drawn far from them
 
 
 def test_original_generation_two_state_jaw_closing(tmp_path):

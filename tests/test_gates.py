@@ -1,4 +1,4 @@
-"""Every gate of conf/thresholds/paper.yaml can fail: a config that breaks each one, checked by mvsim-check."""
+"""Every gate of mvsim/thresholds/paper.yaml can fail: a config that breaks each one, checked by mvsim-check."""
 
 import json
 import subprocess
@@ -11,7 +11,7 @@ from conftest import MVSIM, run_mvsim
 
 pytestmark = pytest.mark.slow  # one episode per gate
 
-PAPER = yaml.safe_load((files("mvsim.conf") / "thresholds" / "paper.yaml").read_text())
+PAPER = yaml.safe_load((files("mvsim") / "thresholds" / "paper.yaml").read_text())
 QUICK = ["record.images=none", "vbfm.calibration=paper"]
 GRIPPER = [*QUICK, "stop_after=camera_control"]
 SLOW_GRIPPER = [*GRIPPER, "controller/gripper=positional_pid", "sample_hz=10"]

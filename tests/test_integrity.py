@@ -13,7 +13,7 @@ import pytest
 
 from mvsim import runs
 from mvsim.recorder import scan_state
-from mvsim.report import build
+from mvsim.reporting import build
 
 from conftest import MVSIM, run_mvsim, wait_until
 
@@ -280,7 +280,7 @@ def test_every_reader_survives_a_broken_run(good_run, tmp_path, breakage):
     if info.status != "completed":
         assert breakage in fails and info.reason
     html = (tmp_path / "report" / "index.html").read_text()
-    assert str(root / "good") in html
+    assert f"Runs from {root}" in html and "<td>good</td>" in html  # runs are named relative to the directories given
     # check: one verdict per run, never a traceback; the good run passes its bound.
     thresholds = tmp_path / "t.yaml"
     thresholds.write_text("completed: {equals: true}\nforce_control.max_force_error_uN: {max: 10}\n")
@@ -317,7 +317,7 @@ def test_a_partial_run_can_be_played_back(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "f.png").stat().st_size > 1000
     proc = subprocess.run([str(MVSIM.with_name("mvsim-playback")), str(tmp_path), "--frame", "100000"], capture_output=True, text=True)
-    assert proc.returncode == 2 and "holds frames 0 to" in proc.stderr
+    assert proc.returncode == 2 and "valid frames are 0 to" in proc.stderr
 
 
 # -- nothing from a config runs code ---------------------------------------------------------------

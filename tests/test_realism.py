@@ -286,7 +286,7 @@ def test_object_centre_is_unbiased_under_noise(config):
     ["camera=microscope", "actuator=piezo", "controller/force=improved_pid_piezo"],
 ], ids=lambda o: " ".join(o))
 def test_the_episode_meets_the_paper_bounds_under_realistic_images(config, overrides, tmp_path):
-    from mvsim import robustness
+    from mvsim.reporting import robustness
     from mvsim.recorder import Memory
     from mvsim.tasks import episode_calibration, episode_metrics
     from mvsim.episode import Loop, episode_stages
@@ -297,9 +297,39 @@ def test_the_episode_meets_the_paper_bounds_under_realistic_images(config, overr
     completed, failed, reason = loop.run(episode_stages())
     metrics = episode_metrics(cfg, loop, completed, failed, reason, cal)
     broken = robustness.failed_bounds(metrics, robustness.paper_bounds())
-    # The contact-force gate (2 uN) is broken by the piezo jaws' creep, and under 10 grey levels of
-    # noise by the cross-axis misalignment it leaves (one jaw arrives first and pushes the object up
-    # to its 2 uN substrate friction before the frame shows contact): in the README, not hidden.
-    allowed = {"jaw_position.max_contact_force_uN"} if "actuator=piezo" in overrides or "camera.noise_std=10" in overrides else set()
     assert completed, (failed, reason)
-    assert set(broken) <= allowed, {k: metrics for k in broken}
+    assert not broken, {k: metrics for k in broken}
+
+
+@pytest.mark.slow
+def test_the_jaws_stop_before_the_nearer_one_touches_an_object_off_their_mid_line(config, tmp_path):
+    """The gripper stage may leave the object off the jaws' mid-line (0.5 px in the initial view is
+    2 um): closing on G1 would press the nearer jaw into it; the jaw stage must not."""
+    from mvsim.episode import CameraControl, GripperPosition, JawPosition, Loop, StageBase, Step
+    from mvsim.plant import Command
+    from mvsim.recorder import Memory, to_frame
+    from mvsim.tasks import episode_calibration
+
+    offset = 1.5e-6  # m, across the gripper axis
+
+    class Nudge(StageBase):
+        name = "nudge"
+
+        def start(self, loop):
+            self.steps = 0
+
+        def step(self, loop, frame):
+            self.steps += 1
+            return Step(Command(vy=offset * loop.hz) if self.steps == 1 else Command(), self.steps > 2)
+
+    cfg = config()
+    loop = Loop(cfg, episode_calibration(cfg, tmp_path), Memory())
+    completed, failed, reason = loop.run([GripperPosition(), Nudge(), CameraControl(), JawPosition()])
+    assert completed, (failed, reason)
+    df = to_frame(loop.recorder.records)
+    jaw = df[df.stage == "jaw_position"]
+    across = abs(jaw["true.tips_y"].iloc[0] - jaw["true.object_y"].iloc[0])
+    assert across > 0.8 * offset  # the nudge left the object off the mid-line
+    assert jaw[["true.contact_force_left", "true.contact_force_right"]].to_numpy().max() == 0.0
+    # ... and stopped close to it: the nearer jaw within a um of the object.
+    assert (jaw["true.jaw_gap"].iloc[-1] - cfg.object.diameter) / 2 - across < 1e-6

@@ -1,6 +1,6 @@
 """Report tables of issue 10's studies: the robustness sweep and the controller rankings on two plants.
 
-Pure functions of the runs the report found (:class:`mvsim.report.Run`):
+Pure functions of the runs the report found (:class:`mvsim.reporting.catalog.Run`):
 ``robustness`` lists each condition (camera, actuator, blur, noise, angle,
 start) with its success rate over seeds and its metrics; ``factor_summary``
 gives the success rate per level of each factor; ``rankings`` puts the
@@ -10,7 +10,6 @@ plant side by side.
 
 from __future__ import annotations
 
-from importlib.resources import files
 from typing import Any
 
 import numpy as np
@@ -24,8 +23,8 @@ RANKING_LABEL = "realistic_controllers"
 
 
 def paper_bounds() -> dict[str, dict]:
-    """The paper's bounds (conf/thresholds/paper.yaml), as mvsim-check applies them."""
-    return check.load_thresholds(files("mvsim.conf") / "thresholds" / "paper.yaml")
+    """The paper's bounds (mvsim/thresholds/paper.yaml), as mvsim-check applies them."""
+    return check.load_thresholds(check.shipped("paper"))
 
 
 def failed_bounds(metrics: dict, bounds: dict[str, dict]) -> list[str]:

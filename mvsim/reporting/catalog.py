@@ -1,0 +1,237 @@
+"""The runs a report is about: one record per run, and the runs table.
+
+:func:`find_runs` reads every run below some directories through
+:mod:`mvsim.runs` (never raising for a broken one). :func:`runs_table` is
+``runs.csv``: one row per run, no run dropped or merged, with the run's status,
+every parameter its command line overrode (``.hydra/overrides.yaml``) as its
+own column, and every scalar metric as its own numeric column
+(``gripper_position.settling_time_x_s``). :func:`sweeps` groups the runs by
+the sweep that made them and names the parameters each one swept.
+
+:func:`paper_scenario` says whether a run ran the paper's scenario, up to the
+keys a table varies: the run's whole config is compared with the default
+config (``conf/config.yaml``), so a run at 40 uN of reference force, or with
+another object, is never compared with the paper's numbers.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+import yaml
+from omegaconf import OmegaConf
+
+from mvsim import runs as runs_api
+
+# Keys that name where and how a run was recorded, not what it simulated.
+BOOKKEEPING = ("seed", "record", "overwrite", "resume", "stop_after", "label", "hold.duration", "vbfm.calibration")
+
+
+@dataclass
+class Run:
+    """A run as the report sees it: the reader's record, the run's config flattened, its parameters."""
+
+    path: Path
+    cfg: Any  # DictConfig or None
+    metrics: dict | None
+    problem: str | None = None
+    params: dict = field(default_factory=dict)
+    status: str = "completed"
+    overrides: list[str] = field(default_factory=list)
+    flat: dict = field(default_factory=dict)  # dotted config key -> value
+
+
+def _camera_kind(cam: Any) -> str:
+    """``realistic`` for a camera with a photon sensor, a lens or uneven light; else ``ideal``."""
+    lit = cam.illumination.vignetting != 0 or cam.illumination.gradient != 0
+    return "realistic" if cam.sensor.model == "photon" or cam.optics.f_number is not None or lit else "ideal"
+
+
+def params(cfg) -> dict:
+    """The parameters the tables group runs by."""
+    camera = _camera_kind(cfg.camera)
+    actuator = "piezo" if "piezo" in (cfg.gripper.jaws.model, cfg.gripper.stage.model) else "ideal"
+    f = cfg.faults
+    faults = bool(f.latency or f.drop_rate or any(getattr(f, w).start is not None for w in ("exposure", "stuck", "shift")))
+    return {
+        "label": str(cfg.label),
+        "camera": camera,
+        "actuator": actuator,
+        "blur_px": float(cfg.camera.blur_sigma),
+        "noise": float(cfg.camera.noise_std),
+        "angle": float(cfg.gripper.angle),
+        "start_mm": "[" + ", ".join(f"{v * 1e3:g}" for v in cfg.gripper.position[:2]) + "]",
+        "seed": int(cfg.seed),
+        "faults": faults,
+        "task": cfg.task.name,
+        "sample_hz": float(cfg.sample_hz),
+        "gripper_controller": cfg.controller.gripper.name,
+        "force_controller": cfg.controller.force.name,
+        "gap_method": str(cfg.vision.gap_method.name),
+        "stop_after": None if cfg.stop_after is None else str(cfg.stop_after.name),
+        "zoom_focal_length": float(cfg.camera.zoom.focal_length),
+        "jaw_velocity": float(cfg.calibration.jaw_velocity),
+        "jaw_mode": str(cfg.jaw_position.mode),
+        "reference_force": float(cfg.reference_force),
+    }
+
+
+def flatten(tree: Any, prefix: str = "") -> dict[str, Any]:
+    """A nested mapping as {dotted key: leaf}; lists stay leaves."""
+    out: dict[str, Any] = {}
+    if isinstance(tree, dict):
+        for k, v in tree.items():
+            out.update(flatten(v, f"{prefix}{k}."))
+    else:
+        out[prefix[:-1]] = tree
+    return out
+
+
+def _flat_config(cfg) -> dict[str, Any]:
+    return flatten(OmegaConf.to_container(cfg, resolve=True, enum_to_str=True))
+
+
+@lru_cache(maxsize=1)
+def default_config() -> dict[str, Any]:
+    """The default config (``mvsim`` without overrides), flattened as the readers merge it."""
+    from mvsim.api import compose
+    from mvsim.config import Config
+
+    return _flat_config(OmegaConf.merge(OmegaConf.structured(Config), compose([])))
+
+
+def differences(run: Run) -> set[str]:
+    """Config keys whose value in ``run`` differs from the default config's."""
+    base = default_config()
+    return {k for k in set(base) | set(run.flat) if base.get(k) != run.flat.get(k)}
+
+
+def _under(key: str, prefix: str) -> bool:
+    return key == prefix or key.startswith(prefix + ".")
+
+
+def paper_scenario(run: Run, varies: tuple[str, ...] = ()) -> bool:
+    """The run ran the paper's scenario, but for the keys at or below ``varies`` (and bookkeeping)."""
+    if run.cfg is None:
+        return False
+    allowed = BOOKKEEPING + tuple(varies)
+    return all(any(_under(k, a) for a in allowed) for k in differences(run))
+
+
+def find_runs(dirs: list[Path]) -> list[Run]:
+    """Every run below ``dirs`` (and every planned one that is missing)."""
+    out = []
+    for info in runs_api.find(dirs):
+        problem = None if info.ok else f"{info.status}: {info.reason}"
+        flat = _flat_config(info.cfg) if info.cfg is not None else {}
+        out.append(Run(info.path, info.cfg, info.metrics, problem, params(info.cfg) if info.cfg is not None else {}, info.status, list(info.overrides), flat))
+    return out
+
+
+# -- the runs table --------------------------------------------------------------------------------
+def _value(text: str) -> Any:
+    """An override's value as a number where it is one (``10e-6`` too, which YAML reads as text)."""
+    try:
+        return float(text) if any(c in text for c in ".eE") else int(text)
+    except ValueError:
+        pass
+    try:
+        v = yaml.safe_load(text)
+    except yaml.YAMLError:
+        return text
+    return v if isinstance(v, (int, float, bool)) or v is None else text
+
+
+def override_items(overrides: list[str]) -> dict[str, Any]:
+    """``key=value`` overrides as {key: value}; ``+``/``~`` prefixes dropped (``+start=below`` -> start)."""
+    out = {}
+    for o in overrides:
+        if "=" not in o:
+            continue
+        key, value = o.split("=", 1)
+        out[key.lstrip("+~")] = _value(value)
+    return out
+
+
+def scalar_metrics(metrics: dict | None) -> dict[str, Any]:
+    """Every scalar of ``metrics.json`` by its dotted key (lists left out)."""
+    if not metrics:
+        return {}
+    flat = flatten(metrics)
+    return {k: v for k, v in flat.items() if v is None or isinstance(v, (bool, int, float, str))}
+
+
+def _relative(path: Path, roots: list[Path]) -> str:
+    for root in roots:
+        try:
+            return str(path.resolve().relative_to(root.resolve()))
+        except ValueError:
+            continue
+    return str(path)
+
+
+def runs_table(runs: list[Run], roots: list[Path] | None = None) -> pd.DataFrame:
+    """One row per run: ``run``, ``status``, ``reason``, every override, every scalar metric.
+
+    Overrides that set directories (``hydra.*``) and the bookkeeping flags are left out;
+    metric columns hold numbers (true/false for flags, text for a failure's reason).
+    """
+    rows = []
+    for r in runs:
+        row: dict[str, Any] = {"run": _relative(r.path, roots or []), "status": r.status, "reason": r.problem}
+        row.update({k: v for k, v in override_items(r.overrides).items() if not k.startswith("hydra.") and k not in ("overwrite", "resume")})
+        row.update(scalar_metrics(r.metrics))
+        rows.append(row)
+    df = pd.DataFrame(rows)
+    if df.empty:
+        return pd.DataFrame(columns=["run", "status", "reason"])
+    metric_cols = sorted({k for r in runs for k in scalar_metrics(r.metrics)})
+    first = ["run", "status", "reason"]
+    params_cols = [c for c in df.columns if c not in first and c not in metric_cols]
+    return df[first + params_cols + [c for c in metric_cols if c in df.columns]]
+
+
+# -- sweeps ----------------------------------------------------------------------------------------
+@dataclass
+class Sweep:
+    """The runs one sweep made (the directory of its ``manifest.json``) and what it swept."""
+
+    path: Path
+    runs: list[Run]
+    numeric: list[str]  # swept parameters with numeric values
+    categorical: list[str]
+
+
+def _sweep_dir(path: Path) -> Path | None:
+    for parent in [path, *path.parents][:3]:
+        if (parent / "manifest.json").exists() or (parent / "multirun.yaml").exists():
+            return parent
+    return None
+
+
+def _numeric(values: list) -> bool:
+    return all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in values)
+
+
+def sweeps(runs: list[Run]) -> list[Sweep]:
+    """The sweeps among ``runs`` with two runs or more, each with its swept parameters."""
+    groups: dict[Path, list[Run]] = {}
+    for r in runs:
+        d = _sweep_dir(r.path)
+        if d is not None:
+            groups.setdefault(d, []).append(r)
+    out = []
+    for d, members in sorted(groups.items()):
+        if len(members) < 2:
+            continue
+        items = [override_items(r.overrides) for r in members]
+        keys = sorted({k for it in items for k in it if not k.startswith("hydra.") and k not in ("overwrite", "resume")})
+        swept = [k for k in keys if len({repr(it.get(k)) for it in items}) > 1]
+        numeric = [k for k in swept if _numeric([it.get(k) for it in items])]
+        out.append(Sweep(d, members, numeric, [k for k in swept if k not in numeric]))
+    return out
