@@ -43,7 +43,6 @@ HEADLINE = {
     "gripper_position.settling_time_x_s": "gripper settling x [s]", "gripper_position.settling_time_y_s": "gripper settling y [s]",
     "jaw_position.max_contact_force_uN": "jaw contact force [uN]", "force_control.max_force_error_uN": "max VBFM error [uN]",
     "force_control.settling_time_s": "force settling [s]", "force_control.steady_state_error_pct": "force SSE [%]",
-    "release.detached": "released", "calibration.slope_N_per_m": "calibration slope [N/m]", "preview.position_resolution_after_um": "dL/dP zoomed [um]",
 }
 MAX_SWEEP_METRICS = 12
 
@@ -180,11 +179,6 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
         findings.to_csv(out / "summary.csv", index=False)
         doc.add(table_from_frame("Findings", findings, csv="summary.csv", marks=[[""] * (findings.shape[1] - 1) + [v] for v in findings["verdict"]], keys=2))
 
-    doc.add(Heading("Runs"))
-    doc.add(Text("runs.csv has every run with every overridden parameter and every scalar metric as its own column; below, "
-                 "each run's overrides and its headline metrics.", note=True))
-    doc.add(table_from_frame(f"Runs ({len(table)})", _runs_display(runs, table), csv="runs.csv", keys=1))
-
     show = showcase(runs)
     show_df = _state(show) if show is not None else None
     if present:
@@ -250,6 +244,11 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
         doc.add(Heading("Sweeps"))
         doc.add(Text("Each sweep's metrics against each swept numeric parameter, grouped by the others; the paper's bounds first.", note=True))
         _sweep_figures(doc, sw, table)
+
+    doc.add(Heading("Runs"))
+    doc.add(Text("runs.csv has every run with every overridden parameter and every scalar metric as its own column; below, "
+                 "each run's overrides and its headline metrics.", note=True))
+    doc.add(table_from_frame(f"Runs ({len(table)})", _runs_display(runs, table), csv="runs.csv", keys=1))
 
     fails = failures(runs)
     fails.to_csv(out / "failures.csv", index=False)
@@ -378,8 +377,9 @@ def summary(comparisons: list[paper.Comparison], runs: list[Run]) -> pd.DataFram
             s = r.metrics["stability"]["methods"]
             o, n = s["original"]["std_um"], s["new"]["std_um"]
             where = "microscope camera" if r.params["label"] == "stability_microscope" else "ideal camera + Gaussian noise"
-            rows.append({"table": "Fig. 9", "generation": where, "metric": "length std, original vs new [um]", "rows": 1, "worst at": "",
-                         "mvsim": n, "paper": "original unstable, new stable", "deviation": o, "verdict": "reproduced" if o > 1.5 * n and o > 0 else "not reproduced"})
+            rows.append({"table": "Fig. 9", "generation": where, "metric": f"length std of the new method [um] (original: {o:.3g})", "rows": 1, "worst at": "",
+                         "mvsim": n, "paper": "original unstable, new stable", "deviation": None,
+                         "verdict": "reproduced" if o > 1.5 * n and o > 0 else "not reproduced"})
     df = pd.DataFrame(rows, columns=["table", "generation", "metric", "rows", "worst at", "mvsim", "paper", "deviation", "verdict"])
     return df
 

@@ -274,7 +274,8 @@ def _column_widths(m: _Measure, headers: list[str], cells: list[list[str]]) -> t
         full = max([m.width(t, TABLE) for t in texts] + [m.longest_word(h, TABLE, True)])
         word = max([m.longest_word(t, TABLE) for t in texts] + [m.longest_word(h, TABLE, True)])
         natural.append(min(max(full, word), 170.0) + 2 * PAD)
-        smallest.append(word + 2 * PAD)
+        # A token longer than this (a path, a list of overrides) may break inside: the page keeps its width.
+        smallest.append(min(word, 110.0) + 2 * PAD)
     return natural, smallest
 
 

@@ -234,8 +234,10 @@ def force_comparison(df: pd.DataFrame):
     for ax in axes[0]:
         ax.set_xlabel("sample frequency (Hz)")
     handles, labels = axes[0, 0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=4, frameon=False)
-    fig.tight_layout(rect=(0, 0.16, 1, 1))
+    rows = int(np.ceil(len(labels) / 3))
+    fig.set_size_inches(WIDTH, 3.0 + 0.22 * rows)
+    fig.legend(handles, labels, loc="lower center", ncol=3, frameon=False)
+    fig.tight_layout(rect=(0, (0.22 * rows + 0.1) / (3.0 + 0.22 * rows), 1, 1))
     return fig
 
 

@@ -15,6 +15,7 @@ when mvsim has no value, and none where the paper gives no number.
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -176,7 +177,7 @@ def fmt(v: Any) -> str:
 
 
 # -- selecting runs ---------------------------------------------------------------------------------
-READ_ERRORS = (KeyError, TypeError, ValueError, AttributeError, IndexError)
+READ_ERRORS = (KeyError, TypeError, ValueError, AttributeError, IndexError, OSError)
 
 
 def each(runs: list[Run], make) -> None:
@@ -290,8 +291,9 @@ def table3(runs: list[Run]) -> Comparison:
                    "ending at a measured G1 <= 0. Max contact force: the true force during the stage (the paper: none before force control). "
                    "Gap at the end: true distance jaw to undeformed object when the stage ended (negative: pressed in).",
                    ["generation", "sample_hz", "control states", "end condition"], T3_METRICS)
-    new = [r for r in _ok(runs, "episode", "jaw_position") if r.params["jaw_mode"] == "single" and r.params["stop_after"] == "jaw_position"
-           and paper_scenario(r, ("sample_hz", "controller.jaw"))]
+    # Any paper-scenario episode that closed the jaws; the jaw experiment's own runs (stop_after=jaw_position) first.
+    new = _preferring([r for r in _ok(runs, "episode", "jaw_position") if r.params["jaw_mode"] == "single"
+                       and paper_scenario(r, ("sample_hz", "controller.jaw", "controller.force", "vision.gap_method"))], "jaw_position")
     original = [r for r in _ok(runs, "episode", "jaw_position") if r.params["jaw_mode"] == "two_state"
                 and paper_scenario(r, ("sample_hz", "controller", "vision.gap_method", "jaw_position"))]
     for gen, found in (("new", new), ("original", original)):
@@ -351,16 +353,27 @@ CAL_METRICS = [Metric("slope_N_per_m", "slope", "N/m", tol=0.0, better=""), Metr
 
 def calibration(runs: list[Run]) -> Comparison:
     t = Comparison("calibration", "Calibration: the VBFM line F = slope L + intercept (Eq. 6)",
-                   "Each run squeezes the object at a constant jaw velocity and fits the true contact force against the measured gap. "
+                   "Each run squeezes the object at a constant jaw velocity and fits the true contact force against the measured gap; "
+                   "an episode with vbfm.calibration=auto does so before it starts (its calibration.json). "
                    "The paper's Eq. 6: F = -2.7778 L + 0.0013889 (N, m). 'matches': within 10 %.",
-                   ["jaw velocity [um/s]", "zoom f [mm]", "points"], CAL_METRICS)
+                   ["source", "jaw velocity [um/s]", "zoom f [mm]", "points"], CAL_METRICS)
     found = [r for r in _ok(runs, "calibration", "calibration") if paper_scenario(r, ("task", "calibration", "camera.zoom"))]
+
     def row(r: Run) -> None:
         c = r.metrics["calibration"]
-        t.add({"jaw velocity [um/s]": r.params["jaw_velocity"] * 1e6, "zoom f [mm]": r.params["zoom_focal_length"] * 1e3, "points": int(c["n_points"])},
-              r, c, {"slope_N_per_m": PAPER_EQ6[0], "intercept_N": PAPER_EQ6[1]})
+        t.add({"source": "calibration run", "jaw velocity [um/s]": r.params["jaw_velocity"] * 1e6, "zoom f [mm]": r.params["zoom_focal_length"] * 1e3,
+               "points": int(c["n_points"])}, r, c, {"slope_N_per_m": PAPER_EQ6[0], "intercept_N": PAPER_EQ6[1]})
 
     each(sorted(found, key=lambda r: (r.params["zoom_focal_length"], r.params["jaw_velocity"])), row)
+    # The episodes' own calibrations (one per gap method and sample rate is enough).
+    own = [r for r in _ok(runs, "episode") if (r.path / "calibration.json").exists() and paper_scenario(r, ("sample_hz", "controller", "vision.gap_method"))]
+
+    def episode_row(r: Run) -> None:
+        c = json.loads((r.path / "calibration.json").read_text())
+        t.add({"source": f"episode, {r.params['gap_method']}, {int(r.params['sample_hz'])} Hz", "jaw velocity [um/s]": float(c.get("jaw_velocity_m_per_s") or 0.0) * 1e6,
+               "zoom f [mm]": r.params["zoom_focal_length"] * 1e3, "points": int(c["n_points"])}, r, c, {"slope_N_per_m": PAPER_EQ6[0], "intercept_N": PAPER_EQ6[1]})
+
+    each(_first_per(own, lambda r: (r.params["gap_method"], r.params["sample_hz"])), episode_row)
     return t
 
 
@@ -373,12 +386,14 @@ def default_calibration(runs: list[Run]) -> Run | None:
 
 
 def release_table(runs: list[Run]) -> pd.DataFrame:
+    """The release of every paper-scenario run that got there (any sample rate and controllers)."""
     rows = []
 
     def row(r: Run) -> None:
+        if not paper_scenario(r, ("sample_hz", "controller", "vision.gap_method")):
+            return
         m = r.metrics["release"]
         rows.append({"controller": r.params["force_controller"], "gap method": r.params["gap_method"], "sample_hz": int(r.params["sample_hz"]),
-                     "paper scenario": paper_scenario(r, ("sample_hz", "controller", "vision.gap_method")),
                      "detached": m["detached"], "release time [s]": m["release_time_s"], "stuck to a tip": m.get("stuck_to_tip"),
                      "dragged [um]": m.get("drag_um"), "run": str(r.path)})
 
