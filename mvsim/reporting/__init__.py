@@ -72,7 +72,7 @@ def frame_strip(run: Run, state: pd.DataFrame) -> list[tuple[str, np.ndarray]]:
         if idx.size:
             wanted[int(idx[-1])] = stage
     frames = {i: f for _, i, f in read_frames(run.path / "images.mcap", sorted(wanted))}
-    return [(wanted[i].replace("_", " "), frames[i]) for i in sorted(wanted) if i in frames]
+    return [(wanted[i].replace("_", "\n"), frames[i]) for i in sorted(wanted) if i in frames]
 
 
 def processing_steps(run: Run, state: pd.DataFrame) -> list[tuple[str, np.ndarray]]:
@@ -109,8 +109,8 @@ def processing_steps(run: Run, state: pd.DataFrame) -> list[tuple[str, np.ndarra
     for end in (top, bottom):
         cv2.line(found, (int(u) - 60, int(round(end))), (int(u) + 60, int(round(end))), (0, 170, 0), 3)
     cv2.drawMarker(found, (int(round(u)), int(round(v))), (0, 170, 0), cv2.MARKER_CROSS, 40, 3)
-    return [("zoomed frame", view), (f"median {p.filter_size} px", filtered), ("thresholds: jaw, object", binary),
-            (f"found: faces (red), ends (green), G2 {gap.gap * cam.position_resolution * 1e6:.1f} um", found)]
+    return [("zoomed frame", view), (f"median {p.filter_size} px", filtered), ("thresholds", binary),
+            (f"found: G2 {gap.gap * cam.position_resolution * 1e6:.1f} um", found)]
 
 
 def _runs_display(runs: list[Run], table: pd.DataFrame) -> pd.DataFrame:
@@ -123,28 +123,38 @@ def _runs_display(runs: list[Run], table: pd.DataFrame) -> pd.DataFrame:
     return shown
 
 
+def _varies(values: pd.Series) -> bool:
+    """More than rounding noise apart (an R^2 of 0.99999997 +- 1e-9 is not a trend)."""
+    v = values.dropna().to_numpy(dtype=float)
+    return v.size > 1 and float(v.max() - v.min()) > 1e-6 * max(float(np.abs(v).max()), 1e-12)
+
+
 def _sweep_figures(doc: Document, sweeps: list[catalog.Sweep], table: pd.DataFrame) -> None:
+    """Every varying metric of each sweep against each swept numeric parameter (seeds are replicates, not an axis),
+    one line per combination of the other swept parameters; the paper's bounds first, 12 metrics a figure."""
     bounds = robustness.paper_bounds()
     for sw in sweeps:
         rows = table[table["_path"].isin({str(r.path) for r in sw.runs})]
-        if rows.empty or not sw.numeric:
+        axes = [x for x in sw.numeric if x != "seed"]
+        if rows.empty or not axes:
             continue
-        metric_cols = [c for c in rows.columns if "." in c and c not in sw.numeric and not c.startswith("hydra")
-                       and pd.api.types.is_numeric_dtype(rows[c]) and not pd.api.types.is_bool_dtype(rows[c]) and rows[c].nunique(dropna=True) > 1]
+        # Stage start and end times (stages.*) are bookkeeping, in runs.csv; the figures show the metrics.
+        metric_cols = [c for c in rows.columns if "." in c and c not in sw.numeric and not c.startswith(("hydra", "stages."))
+                       and pd.api.types.is_numeric_dtype(rows[c]) and not pd.api.types.is_bool_dtype(rows[c]) and _varies(rows[c])]
         bounded = [c for c in metric_cols if c in bounds]
-        chosen = (bounded + [c for c in metric_cols if c not in bounded])[:MAX_SWEEP_METRICS]
-        if not chosen:
-            continue
-        for x in sw.numeric:
+        ordered = bounded + [c for c in metric_cols if c not in bounded]
+        chunks = [ordered[k : k + MAX_SWEEP_METRICS] for k in range(0, len(ordered), MAX_SWEEP_METRICS)]
+        for x in axes:
             others = [c for c in sw.categorical + [n for n in sw.numeric if n != x] if c != "seed"]
             if not others or rows.groupby(others, dropna=False).ngroups <= 8:
                 group = others
             else:
                 group = [c for c in sw.categorical if c != "seed"][:1]
-            more = len(metric_cols) - len(chosen)
-            agg = " The points are means over the other swept values, bars their range." if set(others) - set(group) or "seed" in sw.numeric + sw.categorical else ""
-            doc.add(Figure(f"Sweep {sw.path.name} ({len(rows)} runs): metrics against {x}" + (f", one line per {', '.join(group)}" if group else "") + "."
-                           + agg + (f" {more} more varying metrics are in runs.csv." if more > 0 else ""), F.sweep_metrics(rows, x, chosen, group)))
+            agg = " Points are means over the other swept values, bars their range." if set(others) - set(group) or "seed" in sw.numeric + sw.categorical else ""
+            for k, chosen in enumerate(chunks):
+                part = f" (metrics {k * MAX_SWEEP_METRICS + 1}-{k * MAX_SWEEP_METRICS + len(chosen)} of {len(ordered)})" if len(chunks) > 1 else ""
+                doc.add(Figure(f"Sweep {sw.path.name} ({len(rows)} runs): metrics against {x}{part}" + (f", one line per {', '.join(group)}" if group else "") + "." + agg,
+                               F.sweep_metrics(rows, x, chosen, group)))
 
 
 def build(dirs: list[Path], out: Path) -> dict[str, Any]:
@@ -285,21 +295,22 @@ def _paper_figures(doc: Document, t: paper.Comparison, runs: list[Run], show: Ru
             img = cv2.imread(str(png), cv2.IMREAD_COLOR) if png.exists() else None
             if img is not None:
                 doc.add(Figure("The initial (f = 10 mm) and the zoomed (f = 35 mm) views of the paper's scenario, with the motion range and the zoomed "
-                               "view's footprint, as the Image Generation Simulator draws them (preview.png).", F.image_panels([("preview.png", img[:, :, ::-1])], height=4.2)))
+                               "view's footprint, as the Image Generation Simulator draws them (preview.png).", F.image_panels([("", img[:, :, ::-1])], height=4.2)))
         if show_df is not None:
             doc.add(Figure("Camera control (stage 2) in the showcase run: focal length and Zc while the camera zooms.", F.camera_control(show_df)))
     elif t.name == "table3_jaw_position":
         series = {}
         if show_df is not None:
-            series["new: P on the nearer jaw's gap, 30 Hz"] = show_df
+            series[f"new, {show.params['sample_hz']:g} Hz"] = show_df
         orig = [r for r in paper._ok(runs, "episode", "jaw_position") if r.params["jaw_mode"] == "two_state"]
         if orig:
             df = _state(orig[0])
             if df is not None:
-                series["original (approximated): fast then slow, 10 Hz"] = df
+                series[f"original (approx.), {orig[0].params['sample_hz']:g} Hz"] = df
         if series:
-            doc.add(Figure("Jaw position control: the measured G1 and the true gap between each jaw and the object (log above 1 um); "
-                           "left the new generation, right the original's two-state closing.", F.jaw_closing(series)))
+            doc.add(Figure("Jaw position control, its last 25 um (the stage starts about 200 um away): the measured G1 and the true gap between "
+                           "the jaws and the object; left the new generation (a P law on the nearer jaw's gap), right the original's two-state "
+                           "closing (fast, then slow, until the measured G1 <= 0), which ends pressed into the object.", F.jaw_closing(series)))
     elif t.name == "table4_force_control":
         series = {}
         for r in paper._ok(runs, "episode", "force_control"):

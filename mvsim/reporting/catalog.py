@@ -123,10 +123,17 @@ def paper_scenario(run: Run, varies: tuple[str, ...] = ()) -> bool:
     return all(any(_under(k, a) for a in allowed) for k in differences(run))
 
 
+def natural_key(text: str) -> list:
+    """Sort key that puts run 2 before run 10."""
+    import re
+
+    return [int(p) if p.isdigit() else p for p in re.split(r"(\d+)", text)]
+
+
 def find_runs(dirs: list[Path]) -> list[Run]:
     """Every run below ``dirs`` (and every planned one that is missing)."""
     out = []
-    for info in runs_api.find(dirs):
+    for info in sorted(runs_api.find(dirs), key=lambda i: natural_key(str(i.path))):
         problem = None if info.ok else f"{info.status}: {info.reason}"
         flat = _flat_config(info.cfg) if info.cfg is not None else {}
         out.append(Run(info.path, info.cfg, info.metrics, problem, params(info.cfg) if info.cfg is not None else {}, info.status, list(info.overrides), flat))

@@ -24,16 +24,19 @@ from markupsafe import Markup
 
 from mvsim.runio import write_text_atomic
 
-GOOD = ("matches", "better", "meets the bound", "reproduced", "completed")
+SAME = ("matches", "meets the bound", "reproduced", "completed")
+BETTER = ("better",)
 BAD = ("worse", "misses the bound", "not reproduced", "failed")
-COLOURS = {"good": "#d8f0d8", "bad": "#f6d5d5", "other": "#fbecc8"}
+# Blue, green, orange, grey: told apart without red-green vision too.
+COLOURS = {"same": "#d3e4f5", "better": "#d5efd5", "bad": "#f9d7b5", "other": "#e8e8e8"}
+LEGEND = "Cell colours: blue = matches or meets the paper's bound, green = better than the paper, orange = worse, misses the bound or not reproduced."
 
 
 def tone(verdict: str) -> str:
-    """'good', 'bad', 'other' or '' for a verdict."""
+    """'same', 'better', 'bad', 'other' or '' for a verdict."""
     if not verdict:
         return ""
-    return "good" if verdict in GOOD else "bad" if verdict in BAD else "other"
+    return "same" if verdict in SAME else "better" if verdict in BETTER else "bad" if verdict in BAD else "other"
 
 
 @dataclass
@@ -121,7 +124,7 @@ h1{font-size:1.6em} h2{margin-top:1.8em;border-bottom:1px solid #ccc} h3{margin-
 table{border-collapse:collapse;font-size:13px}
 td,th{border:1px solid #bbb;padding:3px 6px;text-align:left;vertical-align:top}
 th{background:#eee;position:sticky;top:0}
-td.good{background:{{ colours.good }}} td.bad{background:{{ colours.bad }}} td.other{background:{{ colours.other }}}
+td.same{background:{{ colours.same }}} td.better{background:{{ colours.better }}} td.bad{background:{{ colours.bad }}} td.other{background:{{ colours.other }}}
 .note{color:#444;font-size:0.92em} figure{margin:1.2em 0} figcaption{font-size:0.95em;color:#222;margin-top:0.3em}
 img{max-width:100%}
 .legend span{padding:1px 8px;margin-right:6px;border:1px solid #bbb}
@@ -134,6 +137,7 @@ img{max-width:100%}
 {% if b.rows %}<div class="scroll"><table><thead><tr>{% for h in b.headers %}<th>{{ h }}</th>{% endfor %}</tr></thead><tbody>
 {% for row in b.rows %}<tr>{% for text, cls, tip in row %}<td{% if cls %} class="{{ cls }}"{% endif %}{% if tip %} title="{{ tip }}"{% endif %}>{{ text }}</td>{% endfor %}</tr>
 {% endfor %}</tbody></table></div>{% else %}<p>No runs.</p>{% endif %}
+{% if b.coloured %}<p class="note">{{ legend }}</p>{% endif %}{% if b.wide %}<p class="note">The table scrolls sideways.</p>{% endif %}
 {% if b.csv %}<p class="note">CSV: <a href="{{ b.csv }}">{{ b.csv }}</a></p>{% endif %}
 {% elif b.kind == "figure" %}<figure><img alt="Figure {{ b.number }}" src="data:image/png;base64,{{ b.png }}"><figcaption><b>Figure {{ b.number }}.</b> {{ b.caption }}</figcaption></figure>
 {% endif %}{% endfor %}
@@ -157,10 +161,12 @@ def write_html(doc: Document, path: Path) -> None:
             for i, row in enumerate(b.cells):
                 marks = b.marks[i] if b.marks else [""] * len(row)
                 rows.append([(text, tone(m), m) for text, m in zip(row, marks)])
-            blocks.append({"kind": "table", "title": b.title, "note": b.note, "headers": b.headers, "rows": rows, "csv": b.csv})
+            coloured = bool(b.marks) and any(m for row in b.marks for m in row)
+            blocks.append({"kind": "table", "title": b.title, "note": b.note, "headers": b.headers, "rows": rows, "csv": b.csv,
+                           "coloured": coloured, "wide": len(b.headers) > 12})
         elif isinstance(b, Figure):
             blocks.append({"kind": "figure", "number": b.number, "caption": b.caption, "png": base64.b64encode(b.png).decode()})
-    write_text_atomic(path, _HTML.render(title=doc.title, blocks=blocks, colours=COLOURS))
+    write_text_atomic(path, _HTML.render(title=doc.title, blocks=blocks, colours=COLOURS, legend=LEGEND))
 
 
 # -- PDF ------------------------------------------------------------------------------------------
@@ -326,6 +332,7 @@ def _table(p: _Pages, t: Table) -> None:
         widths = _fit([natural[j] for j in cols], [smallest[j] for j in cols], TEXT_W)
         if len(groups) > 1:
             p.text(f"columns {g_i + 1} of {len(groups)}" + (" (continued)" if g_i else ""), NOTE, colour="#555", gap=1)
+        widths = [w + 0.5 for w in widths]  # measured to the point: a word as wide as its column must not wrap
         header = [m.wrap(t.headers[j], w - 2 * PAD, TABLE, True) for j, w in zip(cols, widths)]
         head_h = max(len(h) for h in header) * TABLE * LEADING + 2 * PAD
         rows = [[m.wrap(t.cells[i][j], w - 2 * PAD, TABLE) for j, w in zip(cols, widths)] for i in range(len(t.cells))]
@@ -355,6 +362,8 @@ def _table(p: _Pages, t: Table) -> None:
                 x += w
             p.y += h
         p.y += 8
+    if t.marks and any(m for row in t.marks for m in row):
+        p.text(LEGEND, NOTE, colour="#555", gap=2)
     if t.csv:
         p.text(f"CSV: {t.csv}", NOTE, colour="#555", gap=6)
 

@@ -9,8 +9,10 @@ placed beside or below the data. Captions and numbers are the document's
 from __future__ import annotations
 
 import contextlib
+import re
 
 import matplotlib
+import matplotlib.ticker
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -19,7 +21,8 @@ import pandas as pd  # noqa: E402
 
 WIDTH = 7.0  # in
 STYLE = {"font.size": 9, "axes.titlesize": 9, "axes.labelsize": 9, "xtick.labelsize": 8, "ytick.labelsize": 8, "legend.fontsize": 8,
-         "figure.dpi": 110, "axes.grid": True, "grid.alpha": 0.3}
+         "figure.dpi": 110, "axes.grid": True, "grid.alpha": 0.3,
+         "axes.formatter.useoffset": False}  # an offset ("+5e2") makes 500 um read as 0
 UM, UN = 1e6, 1e6
 
 
@@ -51,7 +54,9 @@ def _stage_spans(ax, df: pd.DataFrame, label_y: float = 1.01) -> None:
         name = str(rows["stage"].iloc[0])
         if k % 2 == 0:
             ax.axvspan(t[0], t[-1], alpha=0.07, color="k", lw=0)
-        ax.text(0.5 * (t[0] + t[-1]), label_y, name.replace("_", " "), transform=ax.get_xaxis_transform(), fontsize=8, ha="center", va="bottom")
+        # Two lines, alternating heights: short stages side by side do not overlap.
+        ax.text(0.5 * (t[0] + t[-1]), label_y + (0.11 if k % 2 else 0.0), name.replace("_", "\n"), transform=ax.get_xaxis_transform(),
+                fontsize=8, ha="center", va="bottom", linespacing=1.0)
 
 
 # -- calibration --------------------------------------------------------------------------------
@@ -154,11 +159,14 @@ def jaw_closing(series: dict[str, pd.DataFrame]):
         t = rows["t"] - rows["t"].iloc[0]
         ax.plot(t, rows["measured.g1"] * UM, label="measured G1 = (G2 - Lo)/2")
         ax.plot(t, (rows["true.jaw_gap"] - rows["true.object_length"]) / 2 * UM, "--", label="true (jaw gap - length)/2")
-        ax.set_yscale("symlog", linthresh=1.0)
+        # The last 25 um, where contact is decided (the stage starts about 200 um away).
+        low = min(-1.0, float(np.nanmin((rows["true.jaw_gap"] - rows["true.object_length"]) / 2 * UM)) - 0.5)
+        ax.set_ylim(low, 25.0)
+        ax.axhline(0, color="k", lw=0.6)
         ax.set_xlabel("time in the stage (s)")
         ax.set_title(name)
-    axes[0, 0].set_ylabel("gap jaw to object (um, log above 1)")
-    axes[0, -1].legend(loc="upper right")
+    axes[0, 0].set_ylabel("gap jaw to object (um)")
+    _legend_below(axes[0, 0], ncol=2)
     return _done(fig)
 
 
@@ -184,8 +192,9 @@ def force_response(df: pd.DataFrame, reference: float, band: float = 0.02, sse: 
     whole.set_ylabel("force (uN)")
     _stage_spans(whole, rows)
     zoom.set_title("near the reference", pad=14)
+    zoom.set_ylabel("force (uN)")
     _legend_below(whole, ncol=2)
-    zoom.legend(loc="lower right")
+    _legend_below(zoom, ncol=1)
     return _done(fig)
 
 
@@ -234,9 +243,9 @@ def force_comparison(df: pd.DataFrame):
     for ax in axes[0]:
         ax.set_xlabel("sample frequency (Hz)")
     handles, labels = axes[0, 0].get_legend_handles_labels()
-    rows = int(np.ceil(len(labels) / 3))
+    rows = int(np.ceil(len(labels) / 2))
     fig.set_size_inches(WIDTH, 3.0 + 0.22 * rows)
-    fig.legend(handles, labels, loc="lower center", ncol=3, frameon=False)
+    fig.legend(handles, labels, loc="lower center", ncol=2, frameon=False)
     fig.tight_layout(rect=(0, (0.22 * rows + 0.1) / (3.0 + 0.22 * rows), 1, 1))
     return fig
 
@@ -273,7 +282,7 @@ def image_panels(panels: list[tuple[str, np.ndarray]], height: float = 2.6, cmap
     fig, axes = _fig(1, len(panels), height=height)
     for ax, (title, img) in zip(axes[0], panels):
         ax.imshow(img, cmap=cmap, vmin=0, vmax=255) if img.ndim == 2 else ax.imshow(img)
-        ax.set_title(title)
+        ax.set_title(title, fontsize=8)
         ax.axis("off")
         ax.grid(False)
     return _done(fig)
@@ -309,17 +318,33 @@ def sweep_metrics(df: pd.DataFrame, x: str, metrics: list[str], group: list[str]
             agg = part.groupby(x)[metric].agg(["mean", "min", "max"]).reset_index().sort_values(x)
             label = ", ".join(str(v) for v in (name if isinstance(name, tuple) else (name,)))
             ax.errorbar(agg[x], agg["mean"], yerr=[agg["mean"] - agg["min"], agg["max"] - agg["mean"]], fmt="o-", ms=3, capsize=2, label=label)
-        ax.set_title(metric, fontsize=8)
-        ax.set_xlabel(x)
+        ax.set_title(_wrap_name(metric), fontsize=8)
+        ax.set_xlabel(_wrap_name(x))
+        ax.xaxis.set_major_formatter(matplotlib.ticker.EngFormatter(sep=""))  # SI values as 20u, 35m: no "1e-5" offset
     for k in range(n, rows_n * cols):
         axes[k // cols, k % cols].axis("off")
     if group:
         handles, labels = axes[0, 0].get_legend_handles_labels()
-        fig.legend(handles, labels, loc="lower center", ncol=min(4, len(labels)), frameon=False, title=", ".join(keys))
-        fig.tight_layout(rect=(0, min(0.25, 0.05 + 0.03 * len(labels) / 4 + 0.6 / (1.9 * rows_n + 0.9)), 1, 1))
+        # As many columns as fit the page: about 5 pt a character at 8 pt, and 30 pt for the marker.
+        ncol = max(1, min(len(labels), int(WIDTH * 72 // (5.0 * max(len(lb) for lb in labels) + 30))))
+        fig.legend(handles, labels, loc="lower center", ncol=ncol, frameon=False, title=", ".join(keys))
+        legend_in = 0.25 + 0.17 * int(np.ceil(len(labels) / ncol))
+        fig.set_size_inches(WIDTH, 1.9 * rows_n + 0.5 + legend_in)
+        fig.tight_layout(rect=(0, legend_in / (1.9 * rows_n + 0.5 + legend_in), 1, 1))
     else:
         fig.tight_layout()
     return fig
+
+
+def _wrap_name(name: str, width: int = 26) -> str:
+    """A dotted or snake_case name in lines of about ``width`` characters, broken after '.' or '_'."""
+    lines, line = [], ""
+    for piece in re.findall(r"[^._/]+[._/]?", name):
+        if line and len(line) + len(piece) > width:
+            lines.append(line)
+            line = ""
+        line += piece
+    return "\n".join(lines + [line])
 
 
 def close_all() -> None:
