@@ -206,11 +206,9 @@ def test_check_passes_and_fails_on_crafted_metrics(tmp_path):
 
 def test_shipped_paper_thresholds_pass_on_a_default_episode(tmp_path):
     import subprocess
-    from importlib.resources import files
-
     proc = run_mvsim("record.images=none", f"hydra.run.dir={tmp_path / 'run'}")
     assert proc.returncode == 0, proc.stderr
-    paper = files("mvsim.conf") / "thresholds" / "paper.yaml"
+    paper = "paper"  # the shipped bounds file, by name
     proc = subprocess.run([str(MVSIM.with_name("mvsim-check")), str(tmp_path), "--thresholds", str(paper)], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stdout
     assert " 0 failed" in proc.stdout
