@@ -67,7 +67,7 @@ def run(cfg) -> tuple[float, str]:
         plant.step = timed("physics", plant.step)
         plant.truth = timed("physics", plant.truth)
         loop.render_frame = timed("render", loop.render_frame)
-        for name in ("levels", "object_centre", "object_length", "find_jaws", "gap", "measure_widths", "plunger_front", "object_touches_jaws"):
+        for name in ("observe", "levels", "object_centre", "object_length", "object_ends", "find_jaws", "gap", "measure_widths", "plunger_front", "object_touches_jaws"):
             setattr(vision, name, timed("vision", getattr(vision, name)))
         recorder.frame = timed("recording", recorder.frame)
         recorder.state = timed("recording", recorder.state)
