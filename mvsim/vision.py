@@ -187,6 +187,13 @@ class View:
     angle: float  # rad, the gripper axis in the image, from +u towards +v
     matrix: np.ndarray | None = None
 
+    def to_view(self, u: float, v: float) -> tuple[float, float]:
+        """View pixel of image pixel (u, v)."""
+        if self.matrix is None:
+            return (u, v)
+        p = self.matrix[:, :2] @ np.array([u, v]) + self.matrix[:, 2]
+        return (float(p[0]), float(p[1]))
+
     def to_image(self, u: float, v: float) -> tuple[float, float]:
         """Image pixel of view pixel (u, v)."""
         if self.matrix is None:

@@ -116,14 +116,15 @@ def test_gripper_position_follows_the_object_in_the_image(config):
     d = 20e-6  # m: 4.5 px of the initial camera
     # Late in the stage: early on the command is saturated at the stage's velocity limit.
     plain, moved, loop = _probe(cfg, "gripper_position", {"object": (d, 0.0)}, at=10)
-    # The measured error moves by the shift, and the x command with it (incremental PID: kp + ki + kd per metre).
-    assert moved.measured["error_x"] - plain.measured["error_x"] == pytest.approx(d, rel=0.02)
+    # The object's position is the mean over the stage's frames (it lies still): a shift in the 10th
+    # frame moves the measured error by 1/10 of it, and the x command with it.
+    assert moved.measured["error_x"] - plain.measured["error_x"] == pytest.approx(d / 10, rel=0.02)
     assert moved.measured["error_y"] == pytest.approx(plain.measured["error_y"], abs=1e-8)
     dv = moved.command.vx - plain.command.vx
     assert dv > 0 and abs(moved.command.vy - plain.command.vy) < 1e-3 * dv
     # y: the object moved up in the world, the y command follows the other way round.
     plain_y, moved_y, _ = _probe(cfg, "gripper_position", {"object": (0.0, d)}, at=10)
-    assert moved_y.measured["error_y"] - plain_y.measured["error_y"] == pytest.approx(d, rel=0.02)
+    assert moved_y.measured["error_y"] - plain_y.measured["error_y"] == pytest.approx(d / 10, rel=0.02)
     assert moved_y.command.vy > plain_y.command.vy
 
 
