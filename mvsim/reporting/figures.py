@@ -317,7 +317,9 @@ def sweep_metrics(df: pd.DataFrame, x: str, metrics: list[str], group: list[str]
         for name, part in parts:
             agg = part.groupby(x)[metric].agg(["mean", "min", "max"]).reset_index().sort_values(x)
             label = ", ".join(str(v) for v in (name if isinstance(name, tuple) else (name,)))
-            ax.errorbar(agg[x], agg["mean"], yerr=[agg["mean"] - agg["min"], agg["max"] - agg["mean"]], fmt="o-", ms=3, capsize=2, label=label)
+            # Clipped at 0: the mean of equal values can round a hair outside them.
+            low, high = np.clip(agg["mean"] - agg["min"], 0, None), np.clip(agg["max"] - agg["mean"], 0, None)
+            ax.errorbar(agg[x], agg["mean"], yerr=[low, high], fmt="o-", ms=3, capsize=2, label=label)
         ax.set_title(_wrap_name(metric), fontsize=8)
         ax.set_xlabel(_wrap_name(x))
         ax.xaxis.set_major_formatter(matplotlib.ticker.EngFormatter(sep=""))  # SI values as 20u, 35m: no "1e-5" offset
