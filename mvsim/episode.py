@@ -25,7 +25,7 @@ from mvsim.render import Renderer
 from mvsim.scene import Scene
 from mvsim.seeding import component_rng
 from mvsim.vbfm import Calibration
-from mvsim.vision import FLAT_FIELD_FRAMES, Gap, View, Vision, VisionError
+from mvsim.vision import FLAT_FIELD_FRAMES, Gap, Jaws, View, Vision, VisionError
 
 STOP = Command()
 MIN_TIMEOUT_PERIODS = 20
@@ -200,11 +200,33 @@ class _Countdown:
         return self.left <= 0
 
 
+def approach_room(ou: float, ov: float, reach: float, jaws: Jaws, tips_v: float, jaw_width: float) -> float:
+    """How far the jaw fronts may advance along the gripper axis before a jaw meets the object, px of the view.
+
+    The object is a circle of radius ``reach`` (its own plus the clearance) about (``ou``, ``ov``);
+    each jaw a bar ``jaw_width`` wide across the axis about its centre line, ending at ``front_u``.
+    A jaw's band is the strip it sweeps across the axis while the tips' centre ``tips_v`` moves
+    onto ``ov``: a jaw that still has to pass the object blocks it. Where the circle overlaps a
+    band, the bar meets it at the circle's nearest point within the band: at the band's edge when
+    the centre lies outside it, so the room opens gradually as the object clears a jaw's face.
+    ``inf`` when neither band overlaps.
+    """
+    shift = ov - tips_v
+    room = math.inf
+    for centre in (jaws.upper_v, jaws.lower_v):
+        lo, hi = centre - jaw_width / 2.0, centre + jaw_width / 2.0
+        lo, hi = min(lo, lo + shift), max(hi, hi + shift)
+        across = 0.0 if lo <= ov <= hi else min(abs(ov - lo), abs(ov - hi))
+        if across < reach:
+            room = min(room, ou - math.sqrt(reach * reach - across * across) - jaws.front_u)
+    return room
+
+
 class GripperPosition(StageBase):
     """Align the tips' centre on the object centre, x and y each by its own controller.
 
-    Coordination: while the object is not yet between the jaws in y, the
-    gripper may not advance in x closer than ``clearance`` to the object.
+    Coordination: while the object overlaps a jaw's band across the axis, the
+    jaw fronts may not advance closer than ``clearance`` to it (:func:`approach_room`).
     """
 
     name = Stage.gripper_position.name
@@ -234,16 +256,12 @@ class GripperPosition(StageBase):
         ou, ov = view.to_view(mu, mv)
         jaws = vision.find_jaws(view.frame, lv, cam)
         tu, tv = jaws.tips_centre(cfg.gripper.tip_length / res)
-        radius_px = math.sqrt(area / math.pi)
-        clear_px = cfg.gripper_position.clearance / res
-        half_gap_px = 0.5 * (jaws.lower_v - jaws.upper_v) - 0.5 * cfg.gripper.jaw_width / res
-        # Coordination in the gripper's frame (the view): between the jaws across, ahead along the axis.
-        between = abs(ov - tv) <= half_gap_px - radius_px - clear_px
-        room_px = (ou - radius_px) - (jaws.front_u + clear_px)  # along the axis before the clearance line
+        reach_px = math.sqrt(area / math.pi) + cfg.gripper_position.clearance / res
+        room_px = approach_room(ou, ov, reach_px, jaws, tv, cfg.gripper.jaw_width / res)
         # One controller along the gripper axis (x at angle 0), one across it (y), on the view's error.
         va, vc = self.cx.update((ou - tu) * res), self.cy.update(-(ov - tv) * res)
-        if not between:
-            # Along the axis the tips may not reach the clearance line within APPROACH_PERIODS.
+        if math.isfinite(room_px):
+            # Along the axis the jaw fronts may not reach the object's clearance circle within APPROACH_PERIODS.
             va = min(va, max(room_px, 0.0) * res / (APPROACH_PERIODS * loop.period))
         # The command back in the image's axes (the view is the image turned by the axis' angle), then
         # in the stage's: world x along u, y against v.

@@ -276,6 +276,45 @@ def test_object_centre_is_unbiased_under_noise(config):
 
 
 # -- closed loop -------------------------------------------------------------------------------
+def test_the_approach_room_opens_as_the_object_clears_a_jaw():
+    """Jaws 20 px wide at v = -100 and +100, fronts at u = 0; the object (reach 50 px) ahead at u = 200."""
+    from mvsim.episode import approach_room
+    from mvsim.vision import Box, Jaws
+
+    box = Box(0, 1, 0, 1)
+    jaws = Jaws(front_u=0.0, upper_v=-100.0, lower_v=100.0, upper_box=box, lower_box=box, level=20.0)
+
+    def room(ov: float, tips_v: float = 0.0) -> float:
+        return approach_room(200.0, ov, 50.0, jaws, tips_v, 20.0)
+
+    assert room(0.0) == math.inf  # between the jaws, 40 px clear of each face
+    assert room(-100.0, -100.0) == pytest.approx(150.0)  # on a jaw's centre line: its nearest point, ou - reach
+    # Overlapping the upper jaw's face (v = -90) by 10 px: the circle's chord there.
+    assert room(-50.0) == pytest.approx(200.0 - math.sqrt(50.0**2 - 40.0**2))
+    rooms = [room(ov) for ov in (-100.0, -80.0, -60.0, -45.0)]
+    assert rooms == sorted(rooms) and rooms[-1] > rooms[0] + 25.0
+    assert room(-40.0) == math.inf  # just clear
+    # Beyond the upper jaw (v = -200): the jaw passes the object on its way across, so it blocks
+    # the approach though its bar does not overlap the object now.
+    assert room(-200.0) == pytest.approx(150.0)
+
+
+@pytest.mark.parametrize("angle", [-0.2, 0.2])
+def test_the_approach_from_below_touches_nothing_and_settles_in_time(config, angle):
+    """From below, the upper jaw must pass the object before the tips can advance onto it."""
+    from mvsim import metrics
+    from mvsim.episode import GripperPosition, Loop
+    from mvsim.recorder import Memory, to_frame
+
+    cfg = config(f"gripper.angle={angle}", "+start=below", "camera=microscope", "camera.blur_sigma=2")
+    loop = Loop(cfg, None, Memory())
+    assert loop.run([GripperPosition()]) == (True, None, None)
+    df = to_frame(loop.recorder.records)
+    assert df["true.contact_force"].abs().max() == 0.0
+    m = metrics.gripper_position(df, loop.before.position_resolution, angle)
+    assert max(m["settling_time_x_s"], m["settling_time_y_s"]) <= 0.5, m
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("overrides", [
     ["camera.blur_sigma=2"],
