@@ -59,7 +59,7 @@ def _state(run: Run) -> pd.DataFrame | None:
 
 def showcase(runs: list[Run]) -> Run | None:
     """A complete six-stage paper-scenario run with its frames: the source of the time responses."""
-    full = [r for r in paper._ok(runs, "episode", "release") if (r.path / "images.mcap").exists() and (r.path / "state.mcap").exists()
+    full = [r for r in paper.usable(runs, "episode", "release") if (r.path / "images.mcap").exists() and (r.path / "state.mcap").exists()
             and catalog.paper_scenario(r, ("sample_hz",))]
     full.sort(key=lambda r: abs(r.params["sample_hz"] - 30))
     return full[0] if full else None
@@ -195,7 +195,7 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
         doc.add(Heading("The paper's results"))
         for t in present:
             headers, cells, marks = t.display()
-            doc.add(Table(t.title, headers + ["run"], [c + [catalog._relative(Path(r["run"]), [Path(d) for d in dirs])] for c, r in zip(cells, t.rows)],
+            doc.add(Table(t.title, headers + ["run"], [c + [catalog.relative_path(Path(r["run"]), [Path(d) for d in dirs])] for c, r in zip(cells, t.rows)],
                           [m + [""] for m in marks], t.note, f"{t.name}.csv", keys=len(t.keys)))
             _paper_figures(doc, t, runs, show, show_df)
 
@@ -211,7 +211,7 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
     rank1, rank4 = robustness.rankings(runs)
     rank1.to_csv(out / "ranking_gripper.csv", index=False)
     rank4.to_csv(out / "ranking_force.csv", index=False)
-    rel = lambda df: df.assign(run=[catalog._relative(Path(p), [Path(d) for d in dirs]) for p in df["run"]]) if "run" in df else df  # noqa: E731
+    rel = lambda df: df.assign(run=[catalog.relative_path(Path(p), [Path(d) for d in dirs]) for p in df["run"]]) if "run" in df else df  # noqa: E731
     beyond = [
         ("Force controllers and gap methods (Sec. 3.5)", "Every force controller with both gap methods; the last column is what the gap measurement achieved: "
          "RMS of measured - true jaw gap about its bias over force control and hold.", rel(comp4), "force_comparison.csv", 3),
@@ -237,10 +237,10 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
         if title.startswith("Force controllers"):
             doc.add(Figure("Settling time and steady-state error of every force controller and gap method against sample frequency.", F.force_comparison(comp4)))
         if title.startswith("Release") and show_df is not None:
-            doc.add(Figure(f"Release in {catalog._relative(show.path, list(map(Path, dirs)))}: each jaw's force on the object (symmetric log; negative: adhesion pulling), "
+            doc.add(Figure(f"Release in {catalog.relative_path(show.path, list(map(Path, dirs)))}: each jaw's force on the object (symmetric log; negative: adhesion pulling), "
                            "the adhesion bonds and the plunger's contact, and the object's and the plunger's paths.", F.release(show_df)))
         if title.startswith("Fig. 9"):
-            for r in paper._ok(runs, "stability", "stability"):
+            for r in paper.usable(runs, "stability", "stability"):
                 if r.params["label"] == "stability_microscope" or catalog.paper_scenario(r, ("task", "stability")):
                     cam = "the microscope camera (photon noise, lens blur, flat-field-corrected light)" if r.params["label"] == "stability_microscope" else \
                         f"the ideal camera with {r.metrics['stability'].get('noise_std')} grey levels of Gaussian noise"
@@ -278,7 +278,7 @@ def _paper_figures(doc: Document, t: paper.Comparison, runs: list[Run], show: Ru
         doc.add(Figure("Settling time of each gripper controller along (x) and across (y) the gripper axis against sample frequency; stars: the paper's.",
                        F.controller_settling(frame)))
         series = {}
-        for r in paper._ok(runs, "episode", "gripper_position"):
+        for r in paper.usable(runs, "episode", "gripper_position"):
             if int(r.params["sample_hz"]) == 30 and catalog.paper_scenario(r, ("sample_hz", "controller.gripper")) and r.params["gripper_controller"] not in series:
                 df = _state(r)
                 if df is not None:
@@ -302,7 +302,7 @@ def _paper_figures(doc: Document, t: paper.Comparison, runs: list[Run], show: Ru
         series = {}
         if show_df is not None:
             series[f"new, {show.params['sample_hz']:g} Hz"] = show_df
-        orig = [r for r in paper._ok(runs, "episode", "jaw_position") if r.params["jaw_mode"] == "two_state"]
+        orig = [r for r in paper.usable(runs, "episode", "jaw_position") if r.params["jaw_mode"] == "two_state"]
         if orig:
             df = _state(orig[0])
             if df is not None:
@@ -313,13 +313,13 @@ def _paper_figures(doc: Document, t: paper.Comparison, runs: list[Run], show: Ru
                            "closing (fast, then slow, until the measured G1 <= 0), which ends pressed into the object.", F.jaw_closing(series)))
     elif t.name == "table4_force_control":
         series = {}
-        for r in paper._ok(runs, "episode", "force_control"):
+        for r in paper.usable(runs, "episode", "force_control"):
             if int(r.params["sample_hz"]) == 30 and r.params["gap_method"] == "center_point" and catalog.paper_scenario(r, ("sample_hz", "controller.force", "vision.gap_method")):
                 df = _state(r)
                 if df is not None and r.params["force_controller"] not in series:
                     series[r.params["force_controller"]] = df
         if series:
-            ref = float(next(iter(paper._ok(runs, "episode", "force_control"))).cfg.reference_force)
+            ref = float(next(iter(paper.usable(runs, "episode", "force_control"))).cfg.reference_force)
             doc.add(Figure("Force control and hold at 30 Hz with the centre-point method, one line per force controller: the true contact force (left) "
                            "and the VBFM error, measured minus true (right).", F.force_controllers(dict(sorted(series.items())), ref)))
     elif t.name == "calibration":
@@ -340,7 +340,7 @@ def _paper_figures(doc: Document, t: paper.Comparison, runs: list[Run], show: Ru
 
 
 def _showcase_figures(doc: Document, show: Run, df: pd.DataFrame, roots: list[Path]) -> None:
-    name = catalog._relative(show.path, roots)
+    name = catalog.relative_path(show.path, roots)
     ref = float(show.cfg.reference_force)
     doc.add(Figure(f"Force control and hold in {name} (the paper's Fig. 13): measured (VBFM) and true force, the reference, the +-2 % settling band; "
                    "right, the same near the reference with the +-0.5 % band.", F.force_response(df, ref)))
@@ -367,7 +367,7 @@ def summary(comparisons: list[paper.Comparison], runs: list[Run]) -> pd.DataFram
             groups.setdefault(str(r.get("generation", "")), []).append(r)
         for gen, members in groups.items():
             for m in t.metrics:
-                judged = [(paper._num(r["mvsim"].get(m.key)), r["paper"].get(m.key), r) for r in members if r["paper"].get(m.key) is not None]
+                judged = [(paper.number(r["mvsim"].get(m.key)), r["paper"].get(m.key), r) for r in members if r["paper"].get(m.key) is not None]
                 if not judged:
                     continue
                 def badness(item):
@@ -377,13 +377,13 @@ def summary(comparisons: list[paper.Comparison], runs: list[Run]) -> pd.DataFram
                     pv = p.value if isinstance(p, paper.Bound) else float(p)
                     return (mv - pv) * (1 if m.better != "higher" else -1) if m.better else abs(mv - pv)
                 mv, p, worst = max(judged, key=badness)
-                pv = p.value if isinstance(p, paper.Bound) else paper._num(p)
+                pv = p.value if isinstance(p, paper.Bound) else paper.number(p)
                 varying = [k for k in t.keys if k != "generation" and len({repr(r.get(k)) for _, _, r in judged}) > 1]
                 cond = ", ".join(f"{k} {paper.fmt(worst[k])}" for k in varying)
                 rows.append({"table": t.title.split(":")[0], "generation": gen, "metric": f"{m.label}" + (f" [{m.unit}]" if m.unit else ""),
                              "rows": len(judged), "worst at": cond, "mvsim": mv, "paper": str(p) if isinstance(p, paper.Bound) else pv,
                              "deviation": None if mv is None or pv is None else mv - pv, "verdict": paper.verdict(mv, p, m)})
-    for r in paper._ok(runs, "stability", "stability"):
+    for r in paper.usable(runs, "stability", "stability"):
         if r.params["label"] == "stability_microscope" or catalog.paper_scenario(r, ("task", "stability")):
             s = r.metrics["stability"]["methods"]
             o, n = s["original"]["std_um"], s["new"]["std_um"]

@@ -173,7 +173,8 @@ def scalar_metrics(metrics: dict | None) -> dict[str, Any]:
     return {k: v for k, v in flat.items() if v is None or isinstance(v, (bool, int, float, str))}
 
 
-def _relative(path: Path, roots: list[Path]) -> str:
+def relative_path(path: Path, roots: list[Path]) -> str:
+    """``path`` relative to the first of ``roots`` that holds it, else as it is."""
     for root in roots:
         try:
             return str(path.resolve().relative_to(root.resolve()))
@@ -190,7 +191,7 @@ def runs_table(runs: list[Run], roots: list[Path] | None = None) -> pd.DataFrame
     """
     rows = []
     for r in runs:
-        row: dict[str, Any] = {"run": _relative(r.path, roots or []), "status": r.status, "reason": r.problem}
+        row: dict[str, Any] = {"run": relative_path(r.path, roots or []), "status": r.status, "reason": r.problem}
         row.update({k: v for k, v in override_items(r.overrides).items() if not k.startswith("hydra.") and k not in ("overwrite", "resume")})
         row.update(scalar_metrics(r.metrics))
         rows.append(row)

@@ -87,7 +87,8 @@ def verdict(mv: float | None, paper: Any, metric: Metric) -> str:
     return "better" if (dev < 0) == (metric.better == "lower") else "worse"
 
 
-def _num(v: Any) -> float | None:
+def number(v: Any) -> float | None:
+    """A metric value as a float; None for a missing or non-numeric one."""
     if v is None or isinstance(v, bool):
         return None if v is None else float(v)
     if isinstance(v, (int, float)):
@@ -124,8 +125,8 @@ class Comparison:
         for row in self.rows:
             rec = {k: row[k] for k in self.keys}
             for m in self.metrics:
-                mv, p = _num(row["mvsim"].get(m.key)), row["paper"].get(m.key)
-                pv = p.value if isinstance(p, Bound) else _num(p)
+                mv, p = number(row["mvsim"].get(m.key)), row["paper"].get(m.key)
+                pv = p.value if isinstance(p, Bound) else number(p)
                 rec[f"mvsim_{m.key}"] = mv
                 rec[f"paper_{m.key}"] = pv
                 if isinstance(p, Bound):
@@ -149,7 +150,7 @@ class Comparison:
             for m in self.metrics:
                 mv, p = row["mvsim"].get(m.key), row["paper"].get(m.key)
                 texts += [fmt(mv), fmt(p) if p is not None else ""]
-                marks += [verdict(_num(mv), p, m), ""]
+                marks += [verdict(number(mv), p, m), ""]
             cells.append(texts)
             verdicts.append(marks)
         return headers, cells, verdicts
@@ -189,7 +190,7 @@ def each(runs: list[Run], make) -> None:
             r.status = "broken"
             r.problem = f"broken: {type(exc).__name__} reading {exc}"
 
-def _ok(runs: list[Run], task: str, need: str | None = None) -> list[Run]:
+def usable(runs: list[Run], task: str, need: str | None = None) -> list[Run]:
     """Runs of ``task`` that completed and hold metric section ``need``."""
     out = [r for r in runs if r.metrics is not None and r.problem is None and r.params.get("task") == task]
     return [r for r in out if need is None or r.metrics.get(need)]
@@ -223,7 +224,7 @@ def table1(runs: list[Run]) -> Comparison:
                    "Settling: within +-1 px of the initial camera for good; SSE and overshoot in px of the initial camera, "
                    "in the gripper's frame. The new generation's controller is incremental PID, the original's P at 10 Hz.",
                    ["generation", "controller", "sample_hz"], T1_METRICS)
-    found = [r for r in _ok(runs, "episode", "gripper_position") if paper_scenario(r, ("sample_hz", "controller.gripper"))]
+    found = [r for r in usable(runs, "episode", "gripper_position") if paper_scenario(r, ("sample_hz", "controller.gripper"))]
     found = _first_per(_preferring(found, "camera_control"), lambda r: (r.params["gripper_controller"], r.params["sample_hz"]))
     def row(r: Run) -> None:
         key = (r.params["gripper_controller"], int(r.params["sample_hz"]))
@@ -259,7 +260,7 @@ def table2(runs: list[Run]) -> Comparison:
         if paper_scenario(r, ("task", "camera.zoom") + (("camera.focal_length", "gripper.position") if original else ())):
             found.append((original, r))
 
-    each(_ok(runs, "preview", "preview"), select)
+    each(usable(runs, "preview", "preview"), select)
     found = _first_per(found, lambda x: (x[0], x[1].params["zoom_focal_length"]))
     original_of = {id(r): o for o, r in found}
 
@@ -292,9 +293,9 @@ def table3(runs: list[Run]) -> Comparison:
                    "Gap at the end: true distance jaw to undeformed object when the stage ended (negative: pressed in).",
                    ["generation", "sample_hz", "control states", "end condition"], T3_METRICS)
     # Any paper-scenario episode that closed the jaws; the jaw experiment's own runs (stop_after=jaw_position) first.
-    new = _preferring([r for r in _ok(runs, "episode", "jaw_position") if r.params["jaw_mode"] == "single"
+    new = _preferring([r for r in usable(runs, "episode", "jaw_position") if r.params["jaw_mode"] == "single"
                        and paper_scenario(r, ("sample_hz", "controller.jaw", "controller.force", "vision.gap_method"))], "jaw_position")
-    original = [r for r in _ok(runs, "episode", "jaw_position") if r.params["jaw_mode"] == "two_state"
+    original = [r for r in usable(runs, "episode", "jaw_position") if r.params["jaw_mode"] == "two_state"
                 and paper_scenario(r, ("sample_hz", "controller", "vision.gap_method", "jaw_position"))]
     for gen, found in (("new", new), ("original", original)):
         def row(r: Run, gen: str = gen) -> None:
@@ -323,7 +324,7 @@ def table4(runs: list[Run]) -> tuple[Comparison, pd.DataFrame]:
                    "measurement follows, mvsim/resolution.py). VBFM error: measured minus true contact force; settling: within "
                    "+-2 % of the reference; SSE: over the last second of hold.",
                    ["generation", "sample_hz"], T4_METRICS)
-    everything = [r for r in _ok(runs, "episode", "force_control") if paper_scenario(r, ("sample_hz", "controller.force", "vision.gap_method"))]
+    everything = [r for r in usable(runs, "episode", "force_control") if paper_scenario(r, ("sample_hz", "controller.force", "vision.gap_method"))]
     everything = _first_per(_preferring(everything, "hold"), lambda r: (r.params["force_controller"], r.params["gap_method"], r.params["sample_hz"]))
     comparison = []
 
@@ -340,7 +341,7 @@ def table4(runs: list[Run]) -> tuple[Comparison, pd.DataFrame]:
             t.add({"generation": "new", "sample_hz": int(r.params["sample_hz"])}, r, f, PAPER_T4["new"])
 
     each(sorted(everything, key=lambda r: (r.params["force_controller"], r.params["gap_method"], r.params["sample_hz"])), row)
-    original = [r for r in _ok(runs, "episode", "force_control") if r.params["force_controller"] == "p" and r.params["gap_method"] == "find_peaks"
+    original = [r for r in usable(runs, "episode", "force_control") if r.params["force_controller"] == "p" and r.params["gap_method"] == "find_peaks"
                 and r.params["gripper_controller"] == "p" and int(r.params["sample_hz"]) == 10
                 and paper_scenario(r, ("sample_hz", "controller", "vision.gap_method", "jaw_position"))]
     each(original[:1], lambda r: t.add({"generation": "original (approximated)", "sample_hz": 10}, r, r.metrics["force_control"], PAPER_T4["original"]))
@@ -357,7 +358,7 @@ def calibration(runs: list[Run]) -> Comparison:
                    "an episode with vbfm.calibration=auto does so before it starts (its calibration.json). "
                    "The paper's Eq. 6: F = -2.7778 L + 0.0013889 (N, m). 'matches': within 10 %.",
                    ["source", "jaw velocity [um/s]", "zoom f [mm]", "points"], CAL_METRICS)
-    found = [r for r in _ok(runs, "calibration", "calibration") if paper_scenario(r, ("task", "calibration", "camera.zoom"))]
+    found = [r for r in usable(runs, "calibration", "calibration") if paper_scenario(r, ("task", "calibration", "camera.zoom"))]
 
     def row(r: Run) -> None:
         c = r.metrics["calibration"]
@@ -366,7 +367,7 @@ def calibration(runs: list[Run]) -> Comparison:
 
     each(sorted(found, key=lambda r: (r.params["zoom_focal_length"], r.params["jaw_velocity"])), row)
     # The episodes' own calibrations (one per gap method and sample rate is enough).
-    own = [r for r in _ok(runs, "episode") if (r.path / "calibration.json").exists() and paper_scenario(r, ("sample_hz", "controller", "vision.gap_method"))]
+    own = [r for r in usable(runs, "episode") if (r.path / "calibration.json").exists() and paper_scenario(r, ("sample_hz", "controller", "vision.gap_method"))]
 
     def episode_row(r: Run) -> None:
         c = json.loads((r.path / "calibration.json").read_text())
@@ -379,7 +380,7 @@ def calibration(runs: list[Run]) -> Comparison:
 
 def default_calibration(runs: list[Run]) -> Run | None:
     """The calibration run nearest the paper's (35 mm zoom, 20 um/s)."""
-    cals = [r for r in _ok(runs, "calibration", "calibration") if paper_scenario(r, ("task", "calibration", "camera.zoom"))]
+    cals = [r for r in usable(runs, "calibration", "calibration") if paper_scenario(r, ("task", "calibration", "camera.zoom"))]
     if not cals:
         return None
     return sorted(cals, key=lambda r: (abs(r.params["zoom_focal_length"] - 0.035), abs(r.params["jaw_velocity"] - 20e-6)))[0]
@@ -397,7 +398,7 @@ def release_table(runs: list[Run]) -> pd.DataFrame:
                      "detached": m["detached"], "release time [s]": m["release_time_s"], "stuck to a tip": m.get("stuck_to_tip"),
                      "dragged [um]": m.get("drag_um"), "run": str(r.path)})
 
-    each(_ok(runs, "episode", "release"), row)
+    each(usable(runs, "episode", "release"), row)
     return pd.DataFrame(rows)
 
 
@@ -415,6 +416,6 @@ def stability_table(runs: list[Run]) -> pd.DataFrame:
                      "original std [um]": o["std_um"], "original range [um]": o["max_um"] - o["min_um"], "new std [um]": n["std_um"],
                      "new range [um]": n["max_um"] - n["min_um"], "new mean - true [um]": n["mean_um"] - s["true_object_length_um"], "run": str(r.path)})
 
-    each(_ok(runs, "stability", "stability"), row)
+    each(usable(runs, "stability", "stability"), row)
     df = pd.DataFrame(rows)
     return df.drop_duplicates(subset=["camera"]) if not df.empty else df
