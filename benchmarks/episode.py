@@ -1,29 +1,44 @@
-"""Real-time factor of the default episode, in-process, with images recorded.
+"""Real-time factor of the default episode against its floor, in-process, with images recorded.
 
-    python benchmarks/episode.py [--sample-hz 30] [overrides ...]
+    python benchmarks/episode.py [--repeat 5] [--json FILE] [overrides ...]
+    python benchmarks/episode.py camera=microscope          # the realistic camera preset
 
-Prints simulated s / wall s for the episode loop and the cost per control
-period split into physics, render, vision, control and recording. The split
-wraps the loop's parts with timers here, outside the library.
+Each repeat runs the episode (calibration excluded) with its parts timed, keeping the scene and
+camera of every period, and then the floor loop: the same work done the bare way in the same
+process. The floor renders those scenes with plain ``cv2.fillPoly`` (anti-aliased, 8 fractional
+bits), blurs the whole frame when the camera blurs, adds the camera's noise, thresholds and takes
+the moments of the jaws and the object, steps a bare pymunk space (the gripper's four bodies and
+the object) as many times as the plant steps, and writes the same number of frames to an LZ4 MCAP
+as the recorder does. ``floor_ratio`` is the episode's wall time over the floor's: how far the
+library is from the cost of the work it does.
+
+The split wraps the loop's parts with timers here, outside the library. ``--json`` writes the
+medians over the repeats (the machine is shared: the median, not the best).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import statistics
 import tempfile
 import time
 from collections import defaultdict
 from pathlib import Path
 
+import cv2
+import numpy as np
+import pymunk
 from hydra import compose, initialize_config_module
+from mcap.writer import CompressionType, Writer
 
 from mvsim import vbfm
 from mvsim.cli import build_config
 from mvsim.episode import Loop, episode_stages
 from mvsim.recorder import Recorder, image_policy
-from mvsim.tasks import calibrate
 
-COST = defaultdict(float)
+PARTS = ("physics", "render", "vision", "control", "recording")
+COST: dict[str, float] = defaultdict(float)
 
 
 def timed(name, fn):
@@ -38,32 +53,35 @@ def timed(name, fn):
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--repeat", type=int, default=3, help="runs; the fastest is reported (the machine is shared)")
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--repeat", type=int, default=5, help="runs; medians are reported")
+    parser.add_argument("--json", type=Path, help="write the results here")
     parser.add_argument("overrides", nargs="*")
     args = parser.parse_args()
     with initialize_config_module(config_module="mvsim.conf", version_base="1.3"):
         cfg = build_config(compose(config_name="config", overrides=args.overrides))
     runs = [run(cfg) for _ in range(args.repeat)]
-    factors = sorted(r[0] for r in runs)
-    best = max(runs, key=lambda r: r[0])
-    print(f"real-time factor over {args.repeat} runs: best {factors[-1]:.1f}x, median {factors[len(factors) // 2]:.1f}x, worst {factors[0]:.1f}x")
-    print(best[1])
+    result = summarise(cfg, args.overrides, runs)
+    print_result(result)
+    if args.json is not None:
+        args.json.write_text(json.dumps(result, indent=2) + "\n")
 
 
-def run(cfg) -> tuple[float, str]:
+def run(cfg) -> dict:
+    """One episode and its floor loop; wall times in s."""
     COST.clear()
-    t0 = time.perf_counter()
-    if cfg.vbfm.calibration == "auto":
-        cal, _, cal_loop = calibrate(cfg, auto=True)
-        cal_sim = cal_loop.plant.time
-    else:
-        cal, cal_sim = vbfm.PAPER, 0.0
-    cal_wall = time.perf_counter() - t0
+    scenes: list = []
     with tempfile.TemporaryDirectory() as tmp:
         recorder = Recorder(Path(tmp), image_policy(cfg.record.images))
-        loop = Loop(cfg, cal, recorder)
-        plant, vision = loop.plant, loop.vision
+        loop = Loop(cfg, vbfm.PAPER, recorder)
+        plant, vision, renderer = loop.plant, loop.vision, loop.renderer
+        render_into = renderer.render_into
+
+        def keep(scene, camera):
+            scenes.append((scene, camera))
+            return render_into(scene, camera)
+
+        renderer.render_into = keep
         plant.step = timed("physics", plant.step)
         plant.truth = timed("physics", plant.truth)
         loop.render_frame = timed("render", loop.render_frame)
@@ -75,25 +93,120 @@ def run(cfg) -> tuple[float, str]:
         for stage in stages:
             stage.step = timed("stage", stage.step)
         t0 = time.perf_counter()
-        completed, failed, reason = loop.run(stages, cfg.stop_after)
-        wall = time.perf_counter() - t0
-        close0 = time.perf_counter()
+        completed, _, _ = loop.run(stages, cfg.stop_after)
+        t1 = time.perf_counter()
         recorder.close({})
-        COST["recording"] += time.perf_counter() - close0
-        wall += time.perf_counter() - close0
+        wall = time.perf_counter() - t0
+        COST["recording"] += time.perf_counter() - t1
         sizes = {p.name: p.stat().st_size for p in Path(tmp).glob("*.mcap")}
     periods = len(recorder.records)
-    sim = plant.time
     COST["control"] = COST.pop("stage") - COST["vision"]
-    lines = [f"episode: {sim:.2f} s simulated in {wall:.2f} s wall at {cfg.sample_hz:g} Hz: real-time factor {sim / wall:.1f}x  (completed: {completed})"]
-    lines.append(f"calibration first: {cal_sim:.2f} s simulated in {cal_wall:.2f} s wall; both together {(sim + cal_sim) / (wall + cal_wall):.1f}x")
-    lines.append(f"per control period ({periods} periods, {plant.substeps} physics substeps each):")
-    for name in ("physics", "render", "vision", "control", "recording"):
-        lines.append(f"  {name:<10} {COST[name] / periods * 1e3:7.3f} ms")
-    other = wall - sum(COST[n] for n in ("physics", "render", "vision", "control", "recording"))
-    lines.append(f"  {'other':<10} {other / periods * 1e3:7.3f} ms")
-    lines.append("files: " + ", ".join(f"{k} {v / 1e6:.2f} MB" for k, v in sorted(sizes.items())))
-    return sim / wall, "\n".join(lines)
+    cost = {name: COST[name] for name in PARTS}
+    cost["other"] = wall - sum(cost.values())
+    floor_cost = floor(cfg, scenes, plant.substeps, plant.dt)
+    return {
+        "completed": completed,
+        "simulated_s": plant.time,
+        "wall_s": wall,
+        "periods": periods,
+        "substeps": plant.substeps,
+        "cost": cost,
+        "floor_cost": floor_cost,
+        "floor_wall_s": sum(floor_cost.values()),
+        "files_bytes": sizes,
+    }
+
+
+def floor(cfg, scenes: list, substeps: int, dt: float) -> dict[str, float]:
+    """The floor loop over ``scenes``; wall time per part, s."""
+    cost = dict.fromkeys(("physics", "render", "vision", "recording"), 0.0)
+    space = pymunk.Space()
+    for _ in range(4):  # stage, two jaws, plunger: moved kinematically as the plant moves them
+        body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        body.velocity = (1e-3, 0.0)
+        space.add(body, pymunk.Poly.create_box(body, (1e-3, 1e-4)))
+    ball = pymunk.Body(cfg.object.mass, 1.0)
+    space.add(ball, pymunk.Circle(ball, cfg.object.diameter / 2))
+    w, h = cfg.camera.resolution
+    frame = np.full((h, w), cfg.scene.background, np.uint8)
+    blank = frame.copy()
+    rng = np.random.default_rng(0)
+    sigma = cfg.camera.blur_sigma
+    # One Gaussian draw per pixel: the photon sensor's shot and read noise are one draw of their summed variance.
+    noisy = cfg.camera.noise_std > 0 or cfg.camera.sensor.model == "photon"
+    noise_std = cfg.camera.noise_std or 1.0
+    jaw, obj = cfg.vision.jaw_threshold, cfg.vision.object_threshold
+    with tempfile.TemporaryDirectory() as tmp, open(Path(tmp) / "images.mcap", "wb") as stream:
+        writer = Writer(stream, compression=CompressionType.LZ4, enable_crcs=False)
+        writer.start(profile="", library="floor")
+        schema = writer.register_schema(name="raw", encoding="", data=b"")
+        channel = writer.register_channel(topic="/camera/image", message_encoding="raw", schema_id=schema)
+        for k, (scene, camera) in enumerate(scenes):
+            t0 = time.perf_counter()
+            for _ in range(substeps):
+                space.step(dt)
+            t1 = time.perf_counter()
+            frame[...] = blank
+            for shape in scene.shapes:
+                uv = np.round(camera.project(shape.polygon) * 256.0).astype(np.int32)
+                cv2.fillPoly(frame, [uv], int(shape.grey), lineType=cv2.LINE_AA, shift=8)
+            image = cv2.GaussianBlur(frame, (0, 0), sigma) if sigma > 0 else frame
+            if noisy:
+                image = cv2.convertScaleAbs(image + rng.standard_normal(image.shape, dtype=np.float32) * np.float32(noise_std))
+            t2 = time.perf_counter()
+            for level in (jaw, obj):  # the jaws, then the object (and the jaws)
+                _, binary = cv2.threshold(image, level, 1, cv2.THRESH_BINARY_INV)
+                cv2.moments(binary, binaryImage=True)
+            t3 = time.perf_counter()
+            writer.add_message(channel, log_time=k, data=image.tobytes(), publish_time=k)
+            t4 = time.perf_counter()
+            cost["physics"] += t1 - t0
+            cost["render"] += t2 - t1
+            cost["vision"] += t3 - t2
+            cost["recording"] += t4 - t3
+        t0 = time.perf_counter()
+        writer.finish()
+        cost["recording"] += time.perf_counter() - t0
+    return cost
+
+
+def summarise(cfg, overrides: list[str], runs: list[dict]) -> dict:
+    factors = [r["simulated_s"] / r["wall_s"] for r in runs]
+    ratios = [r["wall_s"] / r["floor_wall_s"] for r in runs]
+    periods = runs[0]["periods"]
+
+    def per_period_ms(key: str) -> dict[str, float]:
+        return {name: statistics.median(r[key][name] for r in runs) / periods * 1e3 for name in runs[0][key]}
+
+    return {
+        "overrides": overrides,
+        "sample_hz": cfg.sample_hz,
+        "resolution_px": list(cfg.camera.resolution),
+        "repeats": len(runs),
+        "completed": all(r["completed"] for r in runs),
+        "simulated_s": runs[0]["simulated_s"],
+        "periods": periods,
+        "substeps_per_period": runs[0]["substeps"],
+        "real_time_factor_median": statistics.median(factors),
+        "real_time_factor_worst": min(factors),
+        "floor_real_time_factor_median": statistics.median(r["simulated_s"] / r["floor_wall_s"] for r in runs),
+        "floor_ratio": statistics.median(ratios),
+        "cost_per_period_ms": per_period_ms("cost"),
+        "floor_cost_per_period_ms": per_period_ms("floor_cost"),
+        "files_bytes": runs[0]["files_bytes"],
+    }
+
+
+def print_result(r: dict) -> None:
+    print(f"episode: {r['simulated_s']:.2f} s simulated, {r['periods']} periods at {r['sample_hz']:g} Hz, "
+          f"{r['substeps_per_period']} physics substeps each, {r['resolution_px'][0]}x{r['resolution_px'][1]} px (completed: {r['completed']})")
+    print(f"real-time factor over {r['repeats']} runs: median {r['real_time_factor_median']:.1f}x, worst {r['real_time_factor_worst']:.1f}x; "
+          f"floor {r['floor_real_time_factor_median']:.1f}x; floor ratio {r['floor_ratio']:.2f}")
+    print(f"{'per period, ms':<16}{'episode':>9}{'floor':>9}")
+    for name, ms in r["cost_per_period_ms"].items():
+        f = r["floor_cost_per_period_ms"].get(name)
+        print(f"  {name:<14}{ms:9.3f}{'' if f is None else f'{f:9.3f}':>9}")
+    print("files: " + ", ".join(f"{k} {v / 1e6:.2f} MB" for k, v in sorted(r["files_bytes"].items())))
 
 
 if __name__ == "__main__":
