@@ -15,12 +15,14 @@ or still being written: what was recorded and the time it reached), ``broken``
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import yaml
 from omegaconf import DictConfig, OmegaConf
+from omegaconf._utils import get_yaml_loader
 from omegaconf.errors import OmegaConfBaseException
 
 from mvsim import rundir
@@ -49,19 +51,46 @@ class RunInfo:
         return self.status == "completed"
 
 
-def _load_config(run_dir: Path) -> tuple[DictConfig | None, str | None]:
+class _ConfigLoader(yaml.CSafeLoader):
+    """OmegaConf's YAML rules (its float forms, no timestamps, no duplicate keys) on libyaml's
+    parser: ``OmegaConf.load``'s pure-Python parser was a third of a report's time."""
+
+    yaml_implicit_resolvers = get_yaml_loader().yaml_implicit_resolvers
+    yaml_constructors = get_yaml_loader().yaml_constructors
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> Any:
+        keys = [k.value for k, _ in node.value if k.tag == yaml.resolver.BaseResolver.DEFAULT_SCALAR_TAG]
+        if len(keys) != len(set(keys)):
+            raise yaml.constructor.ConstructorError("while constructing a mapping", node.start_mark, "found a duplicate key")
+        return super().construct_mapping(node, deep=deep)
+
+
+@functools.lru_cache(maxsize=1)
+def _schema() -> DictConfig:
+    """The config schema, built once: a merge copies it, and building it took 0.2 s a run."""
     from mvsim.config import Config
 
+    return OmegaConf.structured(Config)
+
+
+def load_yaml_config(path: Path) -> Any:
+    """A Hydra-written YAML file as ``OmegaConf.load`` reads it (a DictConfig or ListConfig)."""
+    with open(path, encoding="utf-8") as f:
+        data = yaml.load(f, Loader=_ConfigLoader)
+    return OmegaConf.create({} if data is None else data)
+
+
+def _load_config(run_dir: Path) -> tuple[DictConfig | None, str | None]:
     path = run_dir / ".hydra" / "config.yaml"
     try:
-        loaded = OmegaConf.load(path)
+        loaded = load_yaml_config(path)
     except FileNotFoundError:
         return None, "no .hydra/config.yaml"
     except (OSError, UnicodeDecodeError, yaml.YAMLError, OmegaConfBaseException) as exc:
         return None, f"broken .hydra/config.yaml ({type(exc).__name__})"
     if not isinstance(loaded, DictConfig):
         return None, "broken .hydra/config.yaml (not a mapping)"
-    schema = OmegaConf.structured(Config)
+    schema = _schema()
     missing = [k for k in schema if k not in loaded and k not in rundir.DIRECTORY_KEYS]
     if missing:
         return None, f"broken .hydra/config.yaml (no {', '.join(missing[:3])}{' ...' if len(missing) > 3 else ''})"

@@ -476,3 +476,22 @@ def test_sigterm_to_a_sweep_ends_it_with_its_jobs_marked_interrupted(tmp_path):
     assert "2 interrupted, 1 missing" in p.stdout.read()
     wait_until(lambda: not any(_alive(q) for q in pids), 10, "the workers to stop")
     assert sorted(_status(sweep / d)["status"] for d in ("0", "1")) == ["interrupted", "interrupted"]
+
+
+def test_run_configs_are_read_as_omegaconf_reads_them(tmp_path):
+    """The readers parse .hydra/config.yaml with libyaml under OmegaConf's rules: floats without a
+    dot (Hydra writes 1.0e-05 and 1e-05), no timestamps, a duplicate key refused."""
+    import yaml
+    from omegaconf import OmegaConf
+
+    from mvsim.runs import load_yaml_config
+
+    text = "a: 1e-05\nb: 5.0e-06\nc: 2026-12-14\nd: [1, 2.5, .inf]\ne: {f: null, g: 'x: y', h: true}\ni: 10\n"
+    path = tmp_path / "config.yaml"
+    path.write_text(text)
+    ours, theirs = load_yaml_config(path), OmegaConf.load(path)
+    assert OmegaConf.to_container(ours) == OmegaConf.to_container(theirs)
+    assert isinstance(ours.a, float) and isinstance(ours.c, str) and isinstance(ours.i, int)
+    path.write_text("a: 1\na: 2\n")
+    with pytest.raises(yaml.YAMLError):
+        load_yaml_config(path)
