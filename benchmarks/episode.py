@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import resource
 import statistics
 import tempfile
 import time
@@ -194,6 +195,8 @@ def summarise(cfg, overrides: list[str], runs: list[dict]) -> dict:
         "cost_per_period_ms": per_period_ms("cost"),
         "floor_cost_per_period_ms": per_period_ms("floor_cost"),
         "files_bytes": runs[0]["files_bytes"],
+        # The process's peak over every repeat and its floor loop (Linux reports kB).
+        "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
     }
 
 
@@ -206,7 +209,7 @@ def print_result(r: dict) -> None:
     for name, ms in r["cost_per_period_ms"].items():
         f = r["floor_cost_per_period_ms"].get(name)
         print(f"  {name:<14}{ms:9.3f}{'' if f is None else f'{f:9.3f}':>9}")
-    print("files: " + ", ".join(f"{k} {v / 1e6:.2f} MB" for k, v in sorted(r["files_bytes"].items())))
+    print("files: " + ", ".join(f"{k} {v / 1e6:.2f} MB" for k, v in sorted(r["files_bytes"].items())) + f"; peak RSS {r['peak_rss_mb']:.0f} MB")
 
 
 if __name__ == "__main__":
