@@ -6,11 +6,13 @@
 Each repeat runs the episode (calibration excluded) with its parts timed, keeping the scene and
 camera of every period, and then the floor loop: the same work done the bare way in the same
 process. The floor renders those scenes with plain ``cv2.fillPoly`` (anti-aliased, 8 fractional
-bits), blurs the whole frame when the camera blurs, adds the camera's noise, thresholds and takes
-the moments of the jaws and the object, steps a bare pymunk space (the gripper's four bodies and
-the object) as many times as the plant steps, and writes the same number of frames to an LZ4 MCAP
-as the recorder does. ``floor_ratio`` is the episode's wall time over the floor's: how far the
-library is from the cost of the work it does.
+bits), blurs the whole frame once by the largest blur of any part (the camera's, and the lens'
+defocus), applies the light and the camera's noise (the photon sensor's as one Gaussian draw of
+its variance), thresholds and takes the moments of the jaws and the object, steps the plant's own
+pymunk space (its bodies and constraints) as many times as the plant steps, and writes the frames
+``record.images`` keeps to an LZ4 MCAP. ``floor_ratio`` is the episode's wall time over the
+floor's; ``floor_ratio_by_part`` the same per part (the floor's full-frame vision costs more than
+mvsim's, which works in the parts' boxes).
 
 The split wraps the loop's parts with timers here, outside the library. ``--json`` writes the
 medians over the repeats (the machine is shared: the median, not the best).
@@ -20,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import resource
 import statistics
 import tempfile
@@ -36,7 +39,9 @@ from mcap.writer import CompressionType, Writer
 from mvsim import vbfm
 from mvsim.cli import build_config
 from mvsim.episode import Loop, episode_stages
+from mvsim.plant import TIME, Plant
 from mvsim.recorder import Recorder, image_policy
+from mvsim.render import illumination_map
 
 PARTS = ("physics", "render", "vision", "control", "recording")
 COST: dict[str, float] = defaultdict(float)
@@ -104,7 +109,7 @@ def run(cfg) -> dict:
     COST["control"] = COST.pop("stage") - COST["vision"]
     cost = {name: COST[name] for name in PARTS}
     cost["other"] = wall - sum(cost.values())
-    floor_cost = floor(cfg, scenes, plant.substeps, plant.dt)
+    floor_cost = floor(cfg, scenes, plant.substeps)
     return {
         "completed": completed,
         "simulated_s": plant.time,
@@ -118,25 +123,21 @@ def run(cfg) -> dict:
     }
 
 
-def floor(cfg, scenes: list, substeps: int, dt: float) -> dict[str, float]:
+def floor(cfg, scenes: list, substeps: int) -> dict[str, float]:
     """The floor loop over ``scenes``; wall time per part, s."""
     cost = dict.fromkeys(("physics", "render", "vision", "recording"), 0.0)
-    space = pymunk.Space()
-    for _ in range(4):  # stage, two jaws, plunger: moved kinematically as the plant moves them
-        body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-        body.velocity = (1e-3, 0.0)
-        space.add(body, pymunk.Poly.create_box(body, (1e-3, 1e-4)))
-    ball = pymunk.Body(cfg.object.mass, 1.0)
-    space.add(ball, pymunk.Circle(ball, cfg.object.diameter / 2))
+    # The plant's own pymunk space (its bodies and constraints), stepped bare: Chipmunk's cost without mvsim's Python.
+    space = Plant(cfg.gripper, cfg.object, cfg.sample_hz, cfg.physics.max_step, np.random.default_rng(0)).space
+    dt = 1.0 / cfg.sample_hz / substeps / TIME
     w, h = cfg.camera.resolution
     frame = np.full((h, w), cfg.scene.background, np.uint8)
     blank = frame.copy()
     rng = np.random.default_rng(0)
-    sigma = cfg.camera.blur_sigma
-    # One Gaussian draw per pixel: the photon sensor's shot and read noise are one draw of their summed variance.
-    noisy = cfg.camera.noise_std > 0 or cfg.camera.sensor.model == "photon"
-    noise_std = cfg.camera.noise_std or 1.0
+    light = illumination_map((w, h), cfg.camera.illumination)
+    lit = cfg.camera.illumination.vignetting != 0 or cfg.camera.illumination.gradient != 0
+    sensor = cfg.camera.sensor if cfg.camera.sensor.model == "photon" else None
     jaw, obj = cfg.vision.jaw_threshold, cfg.vision.object_threshold
+    every = image_policy(cfg.record.images)
     with tempfile.TemporaryDirectory() as tmp, open(Path(tmp) / "images.mcap", "wb") as stream:
         writer = Writer(stream, compression=CompressionType.LZ4, enable_crcs=False)
         writer.start(profile="", library="floor")
@@ -148,18 +149,31 @@ def floor(cfg, scenes: list, substeps: int, dt: float) -> dict[str, float]:
                 space.step(dt)
             t1 = time.perf_counter()
             frame[...] = blank
+            sigma = cfg.camera.blur_sigma
             for shape in scene.shapes:
                 uv = np.round(camera.project(shape.polygon) * 256.0).astype(np.int32)
                 cv2.fillPoly(frame, [uv], int(shape.grey), lineType=cv2.LINE_AA, shift=8)
+                if camera.f_number is not None:
+                    sigma = max(sigma, math.hypot(cfg.camera.blur_sigma, camera.blur_sigma(*shape.heights)))
+            # One blur of the whole frame by the largest blur of any part (mvsim blurs each part in its box).
             image = cv2.GaussianBlur(frame, (0, 0), sigma) if sigma > 0 else frame
-            if noisy:
-                image = cv2.convertScaleAbs(image + rng.standard_normal(image.shape, dtype=np.float32) * np.float32(noise_std))
+            if sensor is not None or lit or cfg.camera.noise_std > 0:
+                radiance = image.astype(np.float32) * light if lit else image.astype(np.float32)
+                if sensor is not None:
+                    # Shot and read noise as one Gaussian draw of their summed variance, in grey levels.
+                    per_level = sensor.exposure * sensor.full_well / 255.0  # electrons per grey level
+                    sd = np.sqrt(radiance * np.float32(per_level) + np.float32(sensor.read_noise**2)) / np.float32(per_level)
+                    radiance += rng.standard_normal(image.shape, dtype=np.float32) * sd
+                if cfg.camera.noise_std > 0:
+                    radiance += rng.standard_normal(image.shape, dtype=np.float32) * np.float32(cfg.camera.noise_std)
+                image = cv2.convertScaleAbs(radiance)
             t2 = time.perf_counter()
             for level in (jaw, obj):  # the jaws, then the object (and the jaws)
                 _, binary = cv2.threshold(image, level, 1, cv2.THRESH_BINARY_INV)
                 cv2.moments(binary, binaryImage=True)
             t3 = time.perf_counter()
-            writer.add_message(channel, log_time=k, data=image.tobytes(), publish_time=k)
+            if every and k % every == 0:
+                writer.add_message(channel, log_time=k, data=image.tobytes(), publish_time=k)
             t4 = time.perf_counter()
             cost["physics"] += t1 - t0
             cost["render"] += t2 - t1
@@ -192,6 +206,8 @@ def summarise(cfg, overrides: list[str], runs: list[dict]) -> dict:
         "real_time_factor_worst": min(factors),
         "floor_real_time_factor_median": statistics.median(r["simulated_s"] / r["floor_wall_s"] for r in runs),
         "floor_ratio": statistics.median(ratios),
+        # Per part, episode over floor: the floor's vision (full-frame moments) can cost more than mvsim's.
+        "floor_ratio_by_part": {name: statistics.median(r["cost"][name] / r["floor_cost"][name] for r in runs) for name in runs[0]["floor_cost"]},
         "cost_per_period_ms": per_period_ms("cost"),
         "floor_cost_per_period_ms": per_period_ms("floor_cost"),
         "files_bytes": runs[0]["files_bytes"],

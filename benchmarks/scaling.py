@@ -5,7 +5,8 @@
 Runs the default episode (images recorded) with the view kept: at N x N px the pixel is
 1000 / N um, so the scene is the same and only the pixel count changes. Then the default
 resolution at 10-200 Hz (rates past the presets' 40 Hz keep the 30 Hz loop gain per sample).
-Prints, per setting, the median cost per period of each part (ms) and the real-time factor.
+Prints, per setting, the median cost per period of each part (ms) and the real-time factor;
+a setting whose episode fails (at 500 x 500 px the vision does not find the jaws) says so.
 Each setting runs in a fresh process, so that no setting pays for another's caches.
 """
 
@@ -44,6 +45,9 @@ def main() -> None:
         c = r["cost_per_period_ms"]
         total = sum(c.values())
         rows.append({"setting": name, "overrides": overrides, **r})
+        if not r["completed"]:
+            print(f"{name:<22}  the episode did not complete: its costs are not comparable", flush=True)
+            continue
         print(f"{name:<22}{c['physics']:9.2f}{c['render']:9.2f}{c['vision']:9.2f}{c['recording']:9.2f}{total:10.2f}{r['real_time_factor_median']:12.1f}{str(r['completed']):>10}", flush=True)
     if args.json is not None:
         args.json.write_text(json.dumps(rows, indent=2) + "\n")

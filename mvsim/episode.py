@@ -209,8 +209,10 @@ def approach_room(ou: float, ov: float, reach: float, jaws: Jaws, tips_v: float,
     onto ``ov``: a jaw that still has to pass the object blocks it. Where the circle overlaps a
     band, the bar meets it at the circle's nearest point within the band: at the band's edge when
     the centre lies outside it, so the room opens gradually as the object clears a jaw's face.
-    ``inf`` when neither band overlaps.
+    ``inf`` when neither band overlaps; 0 when an input is not finite.
     """
+    if not all(math.isfinite(x) for x in (ou, ov, reach, tips_v, jaws.front_u, jaws.upper_v, jaws.lower_v)):
+        return 0.0  # nothing measured to go by: no advance
     shift = ov - tips_v
     room = math.inf
     for centre in (jaws.upper_v, jaws.lower_v):

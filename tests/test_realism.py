@@ -297,11 +297,21 @@ def test_the_approach_room_opens_as_the_object_clears_a_jaw():
     # Beyond the upper jaw (v = -200): the jaw passes the object on its way across, so it blocks
     # the approach though its bar does not overlap the object now.
     assert room(-200.0) == pytest.approx(150.0)
+    # The lower jaw (v = +100), mirrored, and fronts elsewhere along the axis.
+    assert room(50.0) == pytest.approx(200.0 - math.sqrt(50.0**2 - 40.0**2))
+    assert room(200.0) == pytest.approx(150.0)
+    ahead = Jaws(front_u=120.0, upper_v=-100.0, lower_v=100.0, upper_box=box, lower_box=box, level=20.0)
+    assert approach_room(200.0, -200.0, 50.0, ahead, 0.0, 20.0) == pytest.approx(30.0)
+    assert approach_room(100.0, -200.0, 50.0, ahead, 0.0, 20.0) == pytest.approx(-70.0)  # already past: no advance
+    assert approach_room(200.0, math.nan, 50.0, jaws, 0.0, 20.0) == 0.0  # nothing measured: no advance
 
 
 @pytest.mark.parametrize("angle", [-0.2, 0.2])
 def test_the_approach_from_below_touches_nothing_and_settles_in_time(config, angle):
-    """From below, the upper jaw must pass the object before the tips can advance onto it."""
+    """From below, the upper jaw must pass the object before the tips can advance onto it.
+
+    No margin: at -0.2 rad the stage settles in 0.5 s, the bound, and a period more (the rule
+    before the swept band's chord, 0.533 s) fails."""
     from mvsim import metrics
     from mvsim.episode import GripperPosition, Loop
     from mvsim.recorder import Memory, to_frame
