@@ -102,7 +102,17 @@ def test_a_killed_job_is_one_line_recorded_lost_and_the_later_jobs_are_still_col
     assert status["reason"] == f"submitit job {jobs[0].job_id}: ended without a result (state FINISHED; killed?)"
 
 
-def test_a_cancelled_job_is_one_line_and_its_controller_traceback_goes_to_a_log(executor, tmp_path, capfd):
+@pytest.fixture
+def sigint_handled():
+    """SIGINT handled in this process while the test submits: a shell starts a background job with
+    SIGINT ignored, a child inherits that, and the job's controller would then ignore submitit's
+    cancel (``pytest &`` under ``nohup`` failed this way)."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
+def test_a_cancelled_job_is_one_line_and_its_controller_traceback_goes_to_a_log(executor, tmp_path, capfd, sigint_handled):
     dirs = [tmp_path / "0", tmp_path / "1"]
     log = tmp_path / "submitit" / "controllers.log"
     jobs = launchers.map_array(executor, claim_and_sleep, [str(d) for d in dirs], [120, 1], controller_log=log)
