@@ -136,6 +136,7 @@ def floor(cfg, scenes: list, substeps: int) -> dict[str, float]:
     light = illumination_map((w, h), cfg.camera.illumination)
     lit = cfg.camera.illumination.vignetting != 0 or cfg.camera.illumination.gradient != 0
     sensor = cfg.camera.sensor if cfg.camera.sensor.model == "photon" else None
+    per_level = np.float32(sensor.exposure * sensor.full_well / 255.0) if sensor is not None else None  # electrons per grey level
     jaw, obj = cfg.vision.jaw_threshold, cfg.vision.object_threshold
     every = image_policy(cfg.record.images)
     with tempfile.TemporaryDirectory() as tmp, open(Path(tmp) / "images.mcap", "wb") as stream:
@@ -161,8 +162,7 @@ def floor(cfg, scenes: list, substeps: int) -> dict[str, float]:
                 radiance = image.astype(np.float32) * light if lit else image.astype(np.float32)
                 if sensor is not None:
                     # Shot and read noise as one Gaussian draw of their summed variance, in grey levels.
-                    per_level = sensor.exposure * sensor.full_well / 255.0  # electrons per grey level
-                    sd = np.sqrt(radiance * np.float32(per_level) + np.float32(sensor.read_noise**2)) / np.float32(per_level)
+                    sd = np.sqrt(radiance * per_level + np.float32(sensor.read_noise**2)) / per_level
                     radiance += rng.standard_normal(image.shape, dtype=np.float32) * sd
                 if cfg.camera.noise_std > 0:
                     radiance += rng.standard_normal(image.shape, dtype=np.float32) * np.float32(cfg.camera.noise_std)

@@ -240,7 +240,7 @@ class GripperPosition(StageBase):
         self.cx = make_controller(cfg.controller.gripper, loop.hz, limit)
         self.cy = make_controller(cfg.controller.gripper, loop.hz, limit)
         self.settle = _Settle(cfg.gripper_position.settle_time, loop.period)
-        self.seen: list[tuple[float, float, float]] = []  # the object's image position and area in each frame
+        self.seen = np.zeros(4)  # sums of the object's image u, v and area over this camera's frames, and their count
         self.seen_camera: Camera | None = None
 
     def step(self, loop: Loop, frame: np.ndarray) -> Step:
@@ -252,9 +252,9 @@ class GripperPosition(StageBase):
         # The object lies still on the substrate until the jaws close on it: its position is the mean
         # over this camera's frames, which averages the pixel noise out (the tips move and cannot be).
         if cam != self.seen_camera:
-            self.seen, self.seen_camera = [], cam
-        self.seen.append((*view.to_image(ou, ov), area))
-        mu, mv, area = (float(np.mean([p[k] for p in self.seen])) for k in range(3))
+            self.seen, self.seen_camera = np.zeros(4), cam
+        self.seen += (*view.to_image(ou, ov), area, 1.0)
+        mu, mv, area = (float(x) for x in self.seen[:3] / self.seen[3])
         ou, ov = view.to_view(mu, mv)
         jaws = vision.find_jaws(view.frame, lv, cam)
         tu, tv = jaws.tips_centre(cfg.gripper.tip_length / res)

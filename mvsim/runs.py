@@ -55,8 +55,9 @@ class _ConfigLoader(yaml.CSafeLoader):
     """OmegaConf's YAML rules (its float forms, no timestamps, no duplicate keys) on libyaml's
     parser: ``OmegaConf.load``'s pure-Python parser was a third of a report's time."""
 
-    yaml_implicit_resolvers = get_yaml_loader().yaml_implicit_resolvers
-    yaml_constructors = get_yaml_loader().yaml_constructors
+    _rules = get_yaml_loader()
+    yaml_implicit_resolvers = _rules.yaml_implicit_resolvers
+    yaml_constructors = _rules.yaml_constructors
 
     def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> Any:
         keys = [k.value for k, _ in node.value if k.tag == yaml.resolver.BaseResolver.DEFAULT_SCALAR_TAG]
@@ -114,7 +115,7 @@ def _metrics_problem(metrics: Any) -> str | None:
 def _overrides(run_dir: Path) -> list[str]:
     data = None
     try:
-        data = yaml.safe_load((run_dir / ".hydra" / "overrides.yaml").read_text())
+        data = yaml.load((run_dir / ".hydra" / "overrides.yaml").read_text(), Loader=yaml.CSafeLoader)
     except (OSError, UnicodeDecodeError, yaml.YAMLError):
         return []
     return [str(o) for o in data] if isinstance(data, list) else []

@@ -160,6 +160,7 @@ def _sweep_figures(doc: Document, sweeps: list[catalog.Sweep], table: pd.DataFra
 def build(dirs: list[Path], out: Path) -> dict[str, Any]:
     """Write the report of the runs below ``dirs`` into ``out``; returns counts (runs, failed, rows per table)."""
     runs = catalog.find_runs(dirs)
+    roots = [Path(d) for d in dirs]
     out.mkdir(parents=True, exist_ok=True)
     doc = Document(f"mvsim report: {len(runs)} runs")
     done = sum(r.status == "completed" for r in runs)
@@ -168,7 +169,7 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
                  "Actuators 2023, 12(2), 78."))
 
     # The runs table: runs.csv in full, the HTML and PDF with its parameters and headline metrics.
-    table = catalog.runs_table(runs, [Path(d) for d in dirs])
+    table = catalog.runs_table(runs, roots)
     table.to_csv(out / "runs.csv", index=False)
     table["_path"] = [str(r.path) for r in runs]
 
@@ -195,7 +196,7 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
         doc.add(Heading("The paper's results"))
         for t in present:
             headers, cells, marks = t.display()
-            doc.add(Table(t.title, headers + ["run"], [c + [catalog.relative_path(Path(r["run"]), [Path(d) for d in dirs])] for c, r in zip(cells, t.rows)],
+            doc.add(Table(t.title, headers + ["run"], [c + [catalog.relative_path(Path(r["run"]), roots)] for c, r in zip(cells, t.rows)],
                           [m + [""] for m in marks], t.note, f"{t.name}.csv", keys=len(t.keys)))
             _paper_figures(doc, t, runs, show, show_df)
 
@@ -211,7 +212,7 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
     rank1, rank4 = robustness.rankings(runs)
     rank1.to_csv(out / "ranking_gripper.csv", index=False)
     rank4.to_csv(out / "ranking_force.csv", index=False)
-    rel = lambda df: df.assign(run=[catalog.relative_path(Path(p), [Path(d) for d in dirs]) for p in df["run"]]) if "run" in df else df  # noqa: E731
+    rel = lambda df: df.assign(run=[catalog.relative_path(Path(p), roots) for p in df["run"]]) if "run" in df else df  # noqa: E731
     beyond = [
         ("Force controllers and gap methods (Sec. 3.5)", "Every force controller with both gap methods; the last column is what the gap measurement achieved: "
          "RMS of measured - true jaw gap about its bias over force control and hold.", rel(comp4), "force_comparison.csv", 3),
@@ -237,7 +238,7 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
         if title.startswith("Force controllers"):
             doc.add(Figure("Settling time and steady-state error of every force controller and gap method against sample frequency.", F.force_comparison(comp4)))
         if title.startswith("Release") and show_df is not None:
-            doc.add(Figure(f"Release in {catalog.relative_path(show.path, list(map(Path, dirs)))}: each jaw's force on the object (symmetric log; negative: adhesion pulling), "
+            doc.add(Figure(f"Release in {catalog.relative_path(show.path, roots)}: each jaw's force on the object (symmetric log; negative: adhesion pulling), "
                            "the adhesion bonds and the plunger's contact, and the object's and the plunger's paths.", F.release(show_df)))
         if title.startswith("Fig. 9"):
             for r in paper.usable(runs, "stability", "stability"):
@@ -247,7 +248,7 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
                     doc.add(Figure(f"The paper's Fig. 9 under {cam}: {r.metrics['stability']['repeats']} length measurements of one scene by the original "
                                    "threshold method and the new one.", F.stability(r.metrics["stability"])))
     if show is not None and show_df is not None:
-        _showcase_figures(doc, show, show_df, [Path(d) for d in dirs])
+        _showcase_figures(doc, show, show_df, roots)
 
     sw = catalog.sweeps(runs)
     if any(s.numeric for s in sw):
