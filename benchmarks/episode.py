@@ -7,10 +7,11 @@ Each repeat runs the episode (calibration excluded) with its parts timed, keepin
 camera of every period, and then the floor loop: the same work done the bare way in the same
 process. The floor renders those scenes with plain ``cv2.fillPoly`` (anti-aliased, 8 fractional
 bits), blurs the whole frame once by the largest blur of any part (the camera's, and the lens'
-defocus), applies the light and the camera's noise (the photon sensor's as one Gaussian draw of
-its variance), thresholds and takes the moments of the jaws and the object, steps the plant's own
+defocus), applies the light and the camera's noise (the photon sensor's as one Gaussian of its
+variance, each noise term a random slice of a bank of normal values drawn before the loop, as
+mvsim's are), thresholds and takes the moments of the jaws and the object, steps the plant's own
 pymunk space (its bodies and constraints) as many times as the plant steps, and writes the frames
-``record.images`` keeps to an LZ4 MCAP. ``floor_ratio`` is the episode's wall time over the
+``record.images`` keeps to an LZ4 MCAP (a noisy frame as its float32 radiance, as mvsim does). ``floor_ratio`` is the episode's wall time over the
 floor's; ``floor_ratio_by_part`` the same per part (the floor's full-frame vision costs more than
 mvsim's, which works in the parts' boxes).
 
@@ -41,7 +42,7 @@ from mvsim.cli import build_config
 from mvsim.episode import Loop, episode_stages
 from mvsim.plant import TIME, Plant
 from mvsim.recorder import Recorder, image_policy
-from mvsim.render import illumination_map
+from mvsim.sensor import illumination_map
 
 PARTS = ("physics", "render", "vision", "control", "recording")
 COST: dict[str, float] = defaultdict(float)
@@ -110,6 +111,7 @@ def run(cfg) -> dict:
     cost = {name: COST[name] for name in PARTS}
     cost["other"] = wall - sum(cost.values())
     floor_cost = floor(cfg, scenes, plant.substeps)
+    noise_ms = noise_per_frame(renderer)
     return {
         "completed": completed,
         "simulated_s": plant.time,
@@ -119,6 +121,7 @@ def run(cfg) -> dict:
         "cost": cost,
         "floor_cost": floor_cost,
         "floor_wall_s": sum(floor_cost.values()),
+        "noise_ms_per_frame": noise_ms,
         "files_bytes": sizes,
     }
 
@@ -133,6 +136,7 @@ def floor(cfg, scenes: list, substeps: int) -> dict[str, float]:
     frame = np.full((h, w), cfg.scene.background, np.uint8)
     blank = frame.copy()
     rng = np.random.default_rng(0)
+    bank = rng.standard_normal(8 * w * h, dtype=np.float32)
     light = illumination_map((w, h), cfg.camera.illumination)
     lit = cfg.camera.illumination.vignetting != 0 or cfg.camera.illumination.gradient != 0
     sensor = cfg.camera.sensor if cfg.camera.sensor.model == "photon" else None
@@ -158,14 +162,16 @@ def floor(cfg, scenes: list, substeps: int) -> dict[str, float]:
                     sigma = max(sigma, math.hypot(cfg.camera.blur_sigma, camera.blur_sigma(*shape.heights)))
             # One blur of the whole frame by the largest blur of any part (mvsim blurs each part in its box).
             image = cv2.GaussianBlur(frame, (0, 0), sigma) if sigma > 0 else frame
-            if sensor is not None or lit or cfg.camera.noise_std > 0:
-                radiance = image.astype(np.float32) * light if lit else image.astype(np.float32)
+            noisy = sensor is not None or lit or cfg.camera.noise_std > 0
+            if noisy:
+                drawn = image.astype(np.float32)
+                radiance = drawn * light if lit else drawn.copy()
                 if sensor is not None:
                     # Shot and read noise as one Gaussian draw of their summed variance, in grey levels.
                     sd = np.sqrt(radiance * per_level + np.float32(sensor.read_noise**2)) / per_level
-                    radiance += rng.standard_normal(image.shape, dtype=np.float32) * sd
+                    radiance += noise(bank, rng, image.shape) * sd
                 if cfg.camera.noise_std > 0:
-                    radiance += rng.standard_normal(image.shape, dtype=np.float32) * np.float32(cfg.camera.noise_std)
+                    radiance += noise(bank, rng, image.shape) * np.float32(cfg.camera.noise_std)
                 image = cv2.convertScaleAbs(radiance)
             t2 = time.perf_counter()
             for level in (jaw, obj):  # the jaws, then the object (and the jaws)
@@ -173,7 +179,7 @@ def floor(cfg, scenes: list, substeps: int) -> dict[str, float]:
                 cv2.moments(binary, binaryImage=True)
             t3 = time.perf_counter()
             if every and k % every == 0:
-                writer.add_message(channel, log_time=k, data=image.tobytes(), publish_time=k)
+                writer.add_message(channel, log_time=k, data=(drawn if noisy else image).tobytes(), publish_time=k)
             t4 = time.perf_counter()
             cost["physics"] += t1 - t0
             cost["render"] += t2 - t1
@@ -183,6 +189,27 @@ def floor(cfg, scenes: list, substeps: int) -> dict[str, float]:
         writer.finish()
         cost["recording"] += time.perf_counter() - t0
     return cost
+
+
+def noise_per_frame(renderer, frames: int = 50) -> float:
+    """Generating one frame's noise (all its terms) as the renderer does, ms (0: a noise-free camera)."""
+    exposure = renderer.exposure
+    if exposure.bank is None:
+        return 0.0
+    w, h = exposure.resolution
+    rng = np.random.default_rng(1)
+    t0 = time.perf_counter()
+    for _ in range(frames):
+        for draw in exposure.draws(rng):
+            exposure.bank.field(draw, (h, w), np.float32(1.0))
+    return (time.perf_counter() - t0) / frames * 1e3
+
+
+def noise(bank: np.ndarray, rng: np.random.Generator, shape: tuple[int, int]) -> np.ndarray:
+    """A frame of standard normal noise: a random slice of ``bank``."""
+    n = shape[0] * shape[1]
+    offset = int(rng.integers(0, bank.size - n + 1))
+    return bank[offset : offset + n].reshape(shape)
 
 
 def summarise(cfg, overrides: list[str], runs: list[dict]) -> dict:
@@ -211,6 +238,7 @@ def summarise(cfg, overrides: list[str], runs: list[dict]) -> dict:
         "cost_per_period_ms": per_period_ms("cost"),
         "floor_cost_per_period_ms": per_period_ms("floor_cost"),
         "files_bytes": runs[0]["files_bytes"],
+        "noise_ms_per_frame": statistics.median(r["noise_ms_per_frame"] for r in runs),
         # The process's peak over every repeat and its floor loop (Linux reports kB).
         "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
     }
@@ -226,6 +254,7 @@ def print_result(r: dict) -> None:
         f = r["floor_cost_per_period_ms"].get(name)
         print(f"  {name:<14}{ms:9.3f}{'' if f is None else f'{f:9.3f}':>9}")
     print("files: " + ", ".join(f"{k} {v / 1e6:.2f} MB" for k, v in sorted(r["files_bytes"].items())) + f"; peak RSS {r['peak_rss_mb']:.0f} MB")
+    print(f"noise generation: {r['noise_ms_per_frame']:.3f} ms per frame")
 
 
 if __name__ == "__main__":

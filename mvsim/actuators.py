@@ -30,7 +30,12 @@ advanced once per physics step of ``dt`` s, in SI:
 - ``at_rest()``: every axis stopped, stays so, and is commanded to;
 - ``settled()``: every axis moves at its commanded velocity and keeps doing
   so, so that the next step's mean velocity is the last one (the plant's
-  coasting fast path relies on it).
+  coasting fast path relies on it);
+- ``speed_bound()``: a bound on each axis' |velocity| while the commands
+  hold, or None where the model cannot give one;
+- ``advance(n)``: ``n`` steps at once; the mean velocity of each axis over
+  them (the plant moves nothing else in a period where no part can reach
+  the object).
 
 Piezo discretisation. Per step the drive is linear in time (a constant
 command), and so exactly is d u; the hysteresis, being rate-independent, is
@@ -55,6 +60,10 @@ from mvsim.config import ActuatorConfig, PiezoConfig
 
 # m (rad): a piezo axis whose ringing and creep are all below this is stopped.
 REST_TOLERANCE = 1e-15
+# Share of max_velocity within which a lagging velocity is taken to be at its target. After the
+# snap an axis is settled and costs the plant nothing per step; what it skips of the lag's tail
+# moves the axis by at most SNAP x max_velocity x time_constant (3e-15 m for the jaws).
+SNAP = 1e-9
 
 
 class IdealAxes:
@@ -87,8 +96,7 @@ class IdealAxes:
             for i, a in enumerate(self.alpha):
                 mean[i] = t[i] + (v[i] - t[i]) * self.lag[i]
                 nv = v[i] + a * (t[i] - v[i])
-                # Snap once within rounding of the target, so that a settled axis costs nothing.
-                v[i] = t[i] if abs(t[i] - nv) <= 1e-12 * self.max_velocity[i] else nv
+                v[i] = t[i] if abs(t[i] - nv) <= SNAP * self.max_velocity[i] else nv
         elif mean != v:
             mean[:] = v
         return mean
@@ -105,6 +113,29 @@ class IdealAxes:
         """The mean velocity over the next step if the target holds."""
         v, t = self.velocity, self.target
         return [ti + (vi - ti) * lag for vi, ti, lag in zip(v, t, self.lag)]
+
+    def speed_bound(self) -> list[float]:
+        """The lag moves each velocity monotonically from where it is to its target."""
+        return [max(abs(vi), abs(ti)) for vi, ti in zip(self.velocity, self.target)]
+
+    def advance(self, n: int) -> list[float]:
+        """``n`` steps in closed form: the mean velocity over them.
+
+        The same as ``n`` calls of :meth:`update` but for rounding and the
+        step at which the velocity snaps to its target (:data:`SNAP`).
+        """
+        v, t = self.velocity, self.target
+        mean = []
+        for i, a in enumerate(self.alpha):
+            if v[i] == t[i]:
+                mean.append(t[i])
+                continue
+            decay = (1.0 - a) ** n
+            # The per-step means t + (v_k - t) lag summed over v_k - t = (v - t)(1 - a)^k, k < n.
+            mean.append(t[i] + (v[i] - t[i]) * self.lag[i] * (1.0 - decay) / a / n)
+            nv = t[i] + (v[i] - t[i]) * decay
+            v[i] = t[i] if abs(t[i] - nv) <= SNAP * self.max_velocity[i] else nv
+        return mean
 
 
 def expm(m: np.ndarray) -> np.ndarray:
@@ -344,6 +375,18 @@ class PiezoAxes:
         """A piezo axis keeps its velocity only at rest (it rings, creeps or follows its hysteresis)."""
         return self.at_rest()
 
+    def speed_bound(self) -> list[float] | None:
+        """Known only at rest: a ringing axis can overshoot its command."""
+        return [0.0] * len(self.axes) if self.at_rest() else None
+
+    def advance(self, n: int) -> list[float]:
+        """``n`` steps, one at a time: the mean velocity over them."""
+        total = [0.0] * len(self.axes)
+        for _ in range(n):
+            for i, v in enumerate(self.update()):
+                total[i] += v
+        return [v / n for v in total]
+
 
 # name -> bank of axes of that model
 MODELS = {"ideal": IdealAxes, "piezo": PiezoAxes}
@@ -390,6 +433,13 @@ class MixedAxes:
 
     def settled(self) -> bool:
         return all(b.settled() for _, b in self.banks)
+
+    def speed_bound(self) -> list[float] | None:
+        bounds = [b.speed_bound() for _, b in self.banks]
+        return None if any(x is None for x in bounds) else self._gather(bounds)
+
+    def advance(self, n: int) -> list[float]:
+        return self._gather([b.advance(n) for _, b in self.banks])
 
 
 def make_axes(cfgs: Sequence[ActuatorConfig], dt: float):

@@ -111,7 +111,7 @@ class Loop:
             # the next frame (repeating the velocity would move twice).
             step = Step(STOP) if seen is None else stage.step(self, seen)
             truth = self.plant.truth()
-            self.recorder.frame(t, frame, self.camera.intrinsic_matrix)
+            self.recorder.frame(t, frame, self.camera.intrinsic_matrix, self.renderer.source)
             record = self._record(t, stage.name, step, truth)
             if fault is not None:
                 record["fault"] = fault

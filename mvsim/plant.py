@@ -41,7 +41,10 @@ Model
   the weaker bond lets go early, at a quarter of its pull-off force (see
   ``Plant._tend_bonds``). F0 has a seeded tip-to-tip variation, since
   real tips never adhere alike.
-- Time: ``substeps`` fixed physics steps per control period.
+- Time: ``substeps`` fixed physics steps per control period. A period in
+  which no part of the gripper can reach the object, at rest and unbonded,
+  is not stepped by pymunk (nothing in it could change): the actuators
+  advance over it at once and the parts are placed at its end.
 """
 
 from __future__ import annotations
@@ -84,6 +87,9 @@ _COLLISION_CORRECTION = 0.2  # share of contact overlap removed per physics step
 _JOINT_CORRECTION = 0.2
 _NO_FORCE = (0.0, 0.0)
 _LENGTH_VERTICES = 360  # outline vertices for the true length along the squeeze axis
+# Internal length: a part this much further from the object than it can travel in a period
+# cannot touch it in that period (200 times the overlap pymunk leaves between touching shapes).
+_REACH_MARGIN = 1.0
 
 
 @dataclass(frozen=True)
@@ -228,6 +234,8 @@ class Plant:
         plunger_shape.elasticity = 0.0
         plunger_shape.collision_type = _CT_PLUNGER
         self.space.add(self.base, *self.jaws.values(), self.plunger, plunger_shape, *shapes)
+        # Each part with the axis that moves it besides the stage: 3 the jaws, 4 the plunger.
+        self._parts = [(shape, 3) for shape in shapes] + [(plunger_shape, 4)]
         self._jaw_gap = g.jaw_gap / LENGTH
         self._plunger_pos = g.plunger_position / LENGTH
         self._max_gap = g.max_jaw_gap / LENGTH
@@ -356,6 +364,9 @@ class Plant:
     def step(self, command: Command) -> None:
         """Apply ``command`` for one control period (all substeps)."""
         self._axes.command((command.vx, command.vy, command.omega, command.jaw, command.plunger))
+        if self._out_of_reach():
+            self._advance_free()
+            return
         total, peak = [0.0, 0.0], [-math.inf, -math.inf]
         recent = self._recent
         now = self._force_now
@@ -381,6 +392,61 @@ class Plant:
             self._force_mean = (total[0] / self.substeps, total[1] / self.substeps)
             self._force_peak = (peak[0], peak[1])
             self._update_bonds()
+
+    def _out_of_reach(self) -> bool:
+        """No part can touch the object within this period: it is at rest and unbonded, and each
+        part is further from it than the part can travel (the axes' speed bounds)."""
+        if self._bonds:
+            return False
+        bodies = (self.centre, *self.elements)
+        if any(b.velocity != (0.0, 0.0) or b.angular_velocity != 0.0 for b in bodies):
+            return False
+        bound = self._axes.speed_bound()
+        if bound is None:
+            return False
+        T = self.period / TIME
+        vx, vy, w, vj, vp = bound[0] / VELOCITY, bound[1] / VELOCITY, bound[2] * TIME, bound[3] / VELOCITY, bound[4] / VELOCITY
+        # The jaws' and the plunger's travel limits are handled step by step.
+        if self._jaw_gap - vj * T < 0.0 or self._jaw_gap + vj * T > self._max_gap or self._plunger_pos - vp * T < 0.0 or self._plunger_pos + vp * T > self._stroke:
+            return False
+        self._place_exactly()
+        centre = self.centre.position
+        radius = max((b.position - centre).length for b in self.elements) + (self._radius - self._rest)
+        base = self.base.position
+        for shape, axis in self._parts:
+            bb = shape.cache_bb()
+            lever = max((pymunk.Vec2d(x, y) - base).length for x in (bb.left, bb.right) for y in (bb.bottom, bb.top))
+            reach = (math.hypot(vx, vy) + w * lever + (vj if axis == 3 else vp)) * T + _REACH_MARGIN
+            if shape.point_query(centre).distance - radius <= reach:
+                return False
+        return True
+
+    def _place_exactly(self) -> None:
+        """Put the stage, jaws and plunger where the actuators have them; the next pymunk step places them again."""
+        bx, by, th = self._stage_pose
+        c, s = math.cos(th), math.sin(th)
+        gap, pos = self._jaw_gap, self._plunger_pos
+        ends = ((bx, by), (bx - s * gap, by + c * gap), (bx + s * gap, by - c * gap), (bx + c * pos, by + s * pos))
+        for body, end in zip(self._kinematic, ends):
+            body.position = end
+            body.angle = th
+        self._placed = [None] * 4
+        self._moving, self._coasting = True, None
+
+    def _advance_free(self) -> None:
+        """The period of a gripper out of the object's reach: the axes advance at once, pymunk not at all."""
+        n = self.substeps
+        vx, vy, w, vj, vp = self._limited(self._axes.advance(n), self._jaw_gap, self._plunger_pos)
+        T = n * self._dt
+        self._jaw_gap += vj * T
+        self._plunger_pos += vp * T
+        bx, by, th = self._stage_pose
+        self._stage_pose = (bx + vx * T, by + vy * T, th + w * T)
+        self._place_exactly()
+        self._steps += n
+        self._recent = [_NO_FORCE] * 3
+        self._force_now = self._force_mean = self._force_peak = (0.0, 0.0)
+        self._update_bonds()
 
     def _post_solve(self, arb: pymunk.Arbiter, space: pymunk.Space, data: tuple[int, float]) -> None:
         """Add a tip-element contact's impulse of this step to its jaw (``data``: index, sign), along the jaw's inward normal."""

@@ -9,6 +9,13 @@ schema ``mvsim.State``, plus metadata records). While the run goes on they are
 ``FLUSH_INTERVAL`` s of simulated time, so a run killed at any point leaves
 all but its last second; they get their names only when the run has ended.
 The readers accept a partial file and say how far it goes.
+
+A noisy frame does not compress (1 MB a 1000 x 1000 frame, 150 MB a run): it
+is stored as what it is made of instead, ``/camera/radiance`` (the drawn image
+before exposure, ``foxglove.RawImage`` 32FC1, ~70 kB compressed) after
+``/camera/exposure`` (JSON ``mvsim.Exposure``: the light, the sensor, the noise
+bank's seed and the frame's draws from it, :mod:`mvsim.sensor`), and
+:func:`read_frames` exposes it again to the very same bytes.
 """
 
 from __future__ import annotations
@@ -31,14 +38,34 @@ from mcap.writer import CompressionType, Writer
 
 from mvsim.fields import state_schema
 from mvsim.interrupt import critical
+from mvsim.sensor import Exposure, FrameSource
 
 FLUSH_INTERVAL = 1.0  # s of simulated time between flushes to disk
 PART = ".part"
 STATE_TOPIC = "/state"
 IMAGE_TOPIC = "/camera/image"
 CALIBRATION_TOPIC = "/camera/calibration"  # foxglove.CameraCalibration of each recorded frame's camera
+RADIANCE_TOPIC = "/camera/radiance"  # a noisy frame before exposure, foxglove.RawImage 32FC1
+EXPOSURE_TOPIC = "/camera/exposure"  # how that radiance is exposed to the frame, JSON mvsim.Exposure
 # The state messages' schema, every field with its unit (mvsim/fields.py).
 STATE_SCHEMA = state_schema()
+EXPOSURE_SCHEMA = {
+    "type": "object",
+    "description": "How a recorded radiance (/camera/radiance) is exposed to its mono8 frame: mvsim.sensor.Exposure",
+    "properties": {
+        "exposure": {
+            "type": "object",
+            "properties": {
+                "resolution": {"type": "array", "items": {"type": "integer"}, "description": "[w, h], px"},
+                "noise_std": {"type": "number", "description": "Gaussian noise, grey levels"},
+                "sensor": {"type": ["object", "null"], "description": "mvsim.config.SensorConfig of a photon sensor"},
+                "illumination": {"type": ["object", "null"], "description": "mvsim.config.IlluminationConfig"},
+                "bank_seed": {"type": "integer", "description": "seed of the noise bank"},
+            },
+        },
+        "draws": {"type": "array", "items": {"type": "array", "items": {"type": "integer"}}, "description": "[offset into the bank, sign] per noise term"},
+    },
+}
 
 
 def image_policy(spec: str) -> int:
@@ -62,7 +89,7 @@ class Memory:
     def __init__(self) -> None:
         self.records: list[dict[str, Any]] = []
 
-    def frame(self, t: float, frame: np.ndarray, intrinsics: np.ndarray | None = None) -> None:
+    def frame(self, t: float, frame: np.ndarray, intrinsics: np.ndarray | None = None, source: FrameSource | None = None) -> None:
         pass
 
     def state(self, record: dict[str, Any]) -> None:
@@ -141,6 +168,9 @@ class Recorder(Memory):
             self._image_channel = self._images.writer.register_channel(IMAGE_TOPIC, "protobuf", image_schema)
             c = CameraCalibration.get_schema()
             self._calibration_channel = self._images.writer.register_channel(CALIBRATION_TOPIC, "protobuf", self._images.writer.register_schema(c.name, c.encoding, c.data))
+            self._image_schema = image_schema
+            self._source_channels: tuple[int, int] | None = None  # radiance, exposure: registered with the first noisy frame
+            self._exposure_json: tuple[Exposure, str] | None = None  # the last source's exposure, serialised
         self._files = [f for f in (self._state, self._images) if f is not None]
 
     def __enter__(self) -> "Recorder":
@@ -149,8 +179,11 @@ class Recorder(Memory):
     def __exit__(self, *exc) -> None:
         self.abandon()
 
-    def frame(self, t: float, frame: np.ndarray, intrinsics: np.ndarray | None = None) -> None:
-        """Log a mono8 frame taken at ``t`` (s), if the policy keeps it, with its camera's 3x3 intrinsic matrix (px)."""
+    def frame(self, t: float, frame: np.ndarray, intrinsics: np.ndarray | None = None, source: FrameSource | None = None) -> None:
+        """Log a mono8 frame taken at ``t`` (s), if the policy keeps it, with its camera's 3x3 intrinsic matrix (px).
+
+        A frame with a ``source`` (noisy) is logged as that source.
+        """
         k = self._frames
         self._frames += 1
         if not self.every or k % self.every:
@@ -158,15 +191,34 @@ class Recorder(Memory):
         ns = _ns(t)
         h, w = frame.shape
         stamp = Timestamp(ns // 10**9, ns % 10**9)
-        msg = RawImage(timestamp=stamp, frame_id="camera", width=w, height=h, encoding="mono8", step=w, data=frame.tobytes())
         with critical(), _naming(self._images.part):
-            self._images.writer.add_message(self._image_channel, log_time=ns, data=msg.encode(), publish_time=ns, sequence=k)
+            if source is None:
+                msg = RawImage(timestamp=stamp, frame_id="camera", width=w, height=h, encoding="mono8", step=w, data=frame.tobytes())
+                self._images.writer.add_message(self._image_channel, log_time=ns, data=msg.encode(), publish_time=ns, sequence=k)
+            else:
+                self._write_source(ns, stamp, k, source)
             if intrinsics is not None:
                 K = [float(x) for x in np.asarray(intrinsics, dtype=float).ravel()]
                 P = [K[0], K[1], K[2], 0.0, K[3], K[4], K[5], 0.0, K[6], K[7], K[8], 0.0]
                 cal = CameraCalibration(timestamp=stamp, frame_id="camera", width=w, height=h, distortion_model="plumb_bob", D=[0.0] * 5, K=K,
                                         R=[1.0, 0, 0, 0, 1.0, 0, 0, 0, 1.0], P=P)
                 self._images.writer.add_message(self._calibration_channel, log_time=ns, data=cal.encode(), publish_time=ns, sequence=k)
+
+    def _write_source(self, ns: int, stamp: Timestamp, k: int, source: FrameSource) -> None:
+        """A noisy frame as its radiance and exposure (see the module's docstring)."""
+        writer = self._images.writer
+        if self._source_channels is None:
+            exposure_schema = writer.register_schema("mvsim.Exposure", "jsonschema", json.dumps(EXPOSURE_SCHEMA).encode())
+            self._source_channels = (writer.register_channel(RADIANCE_TOPIC, "protobuf", self._image_schema), writer.register_channel(EXPOSURE_TOPIC, "json", exposure_schema))
+        radiance_channel, exposure_channel = self._source_channels
+        if self._exposure_json is None or self._exposure_json[0] is not source.exposure:
+            self._exposure_json = (source.exposure, json.dumps(source.exposure.to_json()))
+        exposure = '{"exposure": %s, "draws": %s}' % (self._exposure_json[1], json.dumps([list(d) for d in source.draws]))
+        writer.add_message(exposure_channel, log_time=ns, data=exposure.encode(), publish_time=ns, sequence=k)
+        h, w = source.radiance.shape
+        data = np.ascontiguousarray(source.radiance, dtype="<f4").tobytes()
+        msg = RawImage(timestamp=stamp, frame_id="camera", width=w, height=h, encoding="32FC1", step=4 * w, data=data)
+        writer.add_message(radiance_channel, log_time=ns, data=msg.encode(), publish_time=ns, sequence=k)
 
     def state(self, record: dict[str, Any]) -> None:
         """Log one period's state (JSON-serialisable, SI)."""
@@ -229,6 +281,11 @@ class Scan:
 
     def iter(self, topic: str) -> Iterator[tuple[Message, Schema | None]]:
         """Yield (message, schema) of ``topic`` in file order, up to the first unreadable byte."""
+        for message, schema, _ in self.iter_topics((topic,)):
+            yield message, schema
+
+    def iter_topics(self, topics: tuple[str, ...]) -> Iterator[tuple[Message, Schema | None, str]]:
+        """Yield (message, schema, topic) of any of ``topics`` in file order, up to the first unreadable byte."""
         channels: dict[int, Channel] = {}
         schemas: dict[int, Schema] = {}
         self.complete, self.problem, self.messages = False, None, 0
@@ -237,9 +294,9 @@ class Scan:
                 for rec in StreamReader(f, record_size_limit=1 << 30).records:
                     if isinstance(rec, Message):
                         ch = channels.get(rec.channel_id)
-                        if ch is not None and ch.topic == topic:
+                        if ch is not None and ch.topic in topics:
                             self.messages += 1
-                            yield rec, schemas.get(ch.schema_id)
+                            yield rec, schemas.get(ch.schema_id), ch.topic
                     elif isinstance(rec, Schema):
                         schemas[rec.id] = rec
                     elif isinstance(rec, Channel):
@@ -298,17 +355,36 @@ def read_metadata(path: Path) -> dict[str, dict[str, str]]:
 
 
 def read_frames(path: Path, indices: list[int] | None = None, scan: Scan | None = None):
-    """Yield (log time s, index, mono8 frame) from an ``images.mcap`` (or a partial one)."""
+    """Yield (log time s, index, mono8 frame) from an ``images.mcap`` (or a partial one).
+
+    A frame stored as its radiance is exposed again (see the module's docstring).
+    """
     from mcap_protobuf.decoder import DecoderFactory
 
     scan = scan or Scan(Path(path))
     factory = DecoderFactory()
     wanted = None if indices is None else set(indices)
-    for i, (message, schema) in enumerate(scan.iter(IMAGE_TOPIC)):
+    exposures: dict[str, Exposure] = {}  # one noise bank per exposure, built once
+    draw = None  # the exposure message that precedes each radiance
+    i = -1
+    for message, schema, topic in scan.iter_topics((IMAGE_TOPIC, RADIANCE_TOPIC, EXPOSURE_TOPIC)):
+        if topic == EXPOSURE_TOPIC:
+            draw = message.data
+            continue
+        i += 1
         if wanted is not None and i not in wanted:
             continue
         img = factory.decoder_for("protobuf", schema)(message.data)
-        frame = np.frombuffer(img.data, dtype=np.uint8).reshape(img.height, img.step)[:, : img.width]
+        if topic == IMAGE_TOPIC:
+            frame = np.frombuffer(img.data, dtype=np.uint8).reshape(img.height, img.step)[:, : img.width]
+        else:
+            d = json.loads(draw)
+            key = json.dumps(d["exposure"], sort_keys=True)
+            if key not in exposures:
+                exposures[key] = Exposure.from_json(d["exposure"])
+            radiance = np.frombuffer(img.data, dtype="<f4").reshape(img.height, img.step // 4)[:, : img.width]
+            frame = exposures[key].expose(radiance, [tuple(x) for x in d["draws"]])
         yield message.log_time / 1e9, i, frame
         if wanted is not None and i >= max(wanted):
             return
+    scan.messages = i + 1  # frames: not counting their exposure messages

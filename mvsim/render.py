@@ -17,6 +17,7 @@ import numpy as np
 from mvsim.camera import Camera
 from mvsim.config import CameraConfig, IlluminationConfig, SensorConfig
 from mvsim.scene import Scene
+from mvsim.sensor import Draw, Exposure, FrameSource
 
 _SHIFT = 8  # fractional bits OpenCV uses for vertex coordinates
 # An outline that moved by at most this (px) since the last frame reuses that frame's edge band:
@@ -77,7 +78,8 @@ class Renderer:
     blur_sigma : float
         Gaussian blur, px (0 = none).
     rng : numpy.random.Generator
-        The renderer's own noise source.
+        The renderer's own noise source: the seed of its exposure's noise
+        bank and each frame's draws from it (:mod:`mvsim.sensor`).
     sensor : SensorConfig, optional
         A ``photon`` sensor replaces ``noise_std`` by shot and read noise,
         gain and an ADC (see :class:`mvsim.config.SensorConfig`).
@@ -87,6 +89,10 @@ class Renderer:
     Each shape is blurred by ``blur_sigma`` and by the camera's lens at the
     shape's heights (:meth:`Camera.blur_sigma`): with a lens, shapes are drawn
     as separately blurred coverage layers, back to front.
+
+    After a frame, :attr:`source` (the drawn image before exposure and its
+    noise draws) gives it back through ``exposure.expose``, until the next
+    frame is drawn: a recording keeps that, not the noisy frame.
     """
 
     def __init__(
@@ -101,18 +107,17 @@ class Renderer:
     ):
         w, h = resolution
         self.resolution = (int(w), int(h))
-        self.noise_std = float(noise_std)
         self.blur_sigma = float(blur_sigma)
         self._rng = rng
-        self.sensor = sensor if sensor is not None and sensor.model == "photon" else None
-        lit = illumination is not None and (illumination.vignetting != 0 or illumination.gradient != 0)
-        self._light = illumination_map(self.resolution, illumination) if lit else None
+        self.exposure = Exposure(self.resolution, noise_std, sensor, illumination, int(rng.integers(2**63)))
+        self.draws: list[Draw] = []  # the last frame's noise draws
         self._layer: np.ndarray | None = None  # one shape's coverage, blurred on its own (lens blur)
         self._grey = float(background)
         self._blank = np.full((h, w), int(background), dtype=np.uint8)
         # Float canvas kept at the background between frames: only the boxes a
         # frame drew into are converted and then restored.
         self._canvas = np.full((h, w), self._grey, dtype=np.float32)
+        self._canvas_dirty: list[tuple[int, int, int, int]] = []  # the last frame's boxes, restored at the next
         self._labels = np.zeros((h, w), dtype=np.uint16)  # scratch, all zero between draws
         self._bands: dict[str, tuple] = {}  # shape name -> its last outline's band, reused while unchanged
         self._frame: np.ndarray | None = None  # render_into's buffer
@@ -125,9 +130,14 @@ class Renderer:
         return cls(tuple(cfg.resolution), background, noise, cfg.blur_sigma, rng, cfg.sensor, cfg.illumination)
 
     @property
-    def ideal(self) -> bool:
-        """Grey levels as drawn: no sensor model and uniform light."""
-        return self.sensor is None and self._light is None
+    def radiance(self) -> np.ndarray:
+        """The last frame before exposure: grey levels as drawn, float32 (h, w); overwritten by the next frame."""
+        return self._canvas
+
+    @property
+    def source(self) -> FrameSource | None:
+        """What the last frame is made from, valid until the next frame (None: it is its radiance rounded)."""
+        return None if self.exposure.identity else FrameSource(self.exposure, self._canvas, self.draws)
 
     def render(self, scene: Scene, camera: Camera) -> np.ndarray:
         """The mono8 frame (h, w) of ``scene`` as ``camera`` sees it (a new array)."""
@@ -147,6 +157,8 @@ class Renderer:
         if camera.resolution != self.resolution:
             raise ValueError(f"renderer is {self.resolution} px, camera is {camera.resolution} px")
         canvas = self._canvas
+        for x0, y0, x1, y1 in self._canvas_dirty:
+            canvas[y0:y1, x0:x1] = self._grey
         w, h = self.resolution
         boxes = []
         if camera.f_number is not None:
@@ -165,8 +177,9 @@ class Renderer:
             roi = canvas[y0:y1, x0:x1]
             roi[...] = cv2.GaussianBlur(roi, (0, 0), self.blur_sigma, borderType=cv2.BORDER_REPLICATE)
             boxes = [(x0, y0, x1, y1)]
-        if not self.ideal or self.noise_std > 0:
-            frame[...] = self._expose(canvas)
+        if not self.exposure.identity:
+            self.draws = self.exposure.draws(self._rng)
+            frame[...] = self.exposure.expose(canvas, self.draws)
             dirty = [(0, 0, w, h)]
         else:
             for x0, y0, x1, y1 in boxes:
@@ -175,8 +188,7 @@ class Renderer:
             dirty = boxes
         if not fresh:
             self._frame_dirty = dirty
-        for x0, y0, x1, y1 in boxes:
-            canvas[y0:y1, x0:x1] = self._grey
+        self._canvas_dirty = boxes
         return frame
 
     def _draw_layers(self, scene: Scene, camera: Camera) -> list[tuple[int, int, int, int]]:
@@ -205,30 +217,6 @@ class Renderer:
             alpha[...] = 0.0
             boxes.append(box)
         return boxes
-
-    def _expose(self, radiance: np.ndarray) -> np.ndarray:
-        """The mono8 frame of a radiance image (grey levels as drawn): light, sensor, ADC."""
-        img = radiance if self._light is None else radiance * self._light
-        s = self.sensor
-        if s is None:
-            if self.noise_std > 0:
-                img = img + self._rng.standard_normal(img.shape, dtype=np.float32) * np.float32(self.noise_std)
-            return _to_mono8(img)
-        electrons = img * np.float32(s.exposure * s.full_well / 255.0)
-        # Shot noise (Poisson, variance = mean) in its Gaussian limit, exact to < 1 % above ~100 e-
-        # (the darkest part here holds several hundred), plus read noise: one draw of the summed variance.
-        sd = np.sqrt(electrons + np.float32(s.read_noise**2))
-        electrons += self._rng.standard_normal(img.shape, dtype=np.float32) * sd
-        # A pixel holds at most its full well, whatever the gain does after it.
-        np.clip(electrons, 0.0, np.float32(s.full_well), out=electrons)
-        top = float(2**s.bit_depth - 1)
-        dn = np.clip(np.rint(electrons * np.float32(s.gain * top / s.full_well)), 0.0, top)
-        # Mono8 output keeps the ADC's 8 most significant bits.
-        out = np.floor(dn * np.float32(2.0 ** (8 - s.bit_depth)))
-        if self.noise_std > 0:
-            # camera.noise_std on a photon sensor: further noise of the electronics, grey levels.
-            return _to_mono8(out + self._rng.standard_normal(img.shape, dtype=np.float32) * np.float32(self.noise_std))
-        return out.astype(np.uint8)
 
     def _draw(self, img: np.ndarray, uv: np.ndarray, grey: float, shape_id: str = ""):
         """Composite one polygon (vertices in px) onto ``img``; returns its pixel box."""
@@ -343,19 +331,6 @@ def _smooth_signed_distance(px: np.ndarray, seg: np.ndarray, poly: np.ndarray) -
         d = nx[j] * px[:, 0] + ny[j] * px[:, 1] - c[j]
         out = d if out is None else np.maximum(out, d)
     return out
-
-
-def illumination_map(resolution: tuple[int, int], light: IlluminationConfig) -> np.ndarray:
-    """Relative irradiance (h, w) of the backlight: 1 - vignetting (r / r_corner)^2 + gradient (u / w - 0.5)."""
-    w, h = resolution
-    u = (np.arange(w, dtype=np.float32) - (w - 1) / 2.0)[None, :]
-    v = (np.arange(h, dtype=np.float32) - (h - 1) / 2.0)[:, None]
-    r2 = (u * u + v * v) / np.float32(((w - 1) / 2.0) ** 2 + ((h - 1) / 2.0) ** 2)
-    return (1.0 - light.vignetting * r2 + light.gradient * (u / max(w - 1, 1))).astype(np.float32)
-
-
-def _to_mono8(values: np.ndarray) -> np.ndarray:
-    return np.clip(np.rint(values), 0, 255).astype(np.uint8)
 
 
 def _is_pixel_aligned_box(uv: np.ndarray) -> bool:

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from omegaconf import OmegaConf
 
-from mvsim.actuators import MODELS, IdealAxes, MixedAxes, PiezoAxes, PiezoAxis, bouc_wen, make_axes, piezo_reach
+from mvsim.actuators import MODELS, SNAP, IdealAxes, MixedAxes, PiezoAxes, PiezoAxis, bouc_wen, make_axes, piezo_reach
 from mvsim.config import ActuatorConfig, Config, CreepConfig, GripperConfig, HysteresisConfig, PiezoConfig
 from mvsim.plant import Command, Plant
 from mvsim.seeding import component_rng
@@ -14,29 +14,27 @@ from mvsim.seeding import component_rng
 from test_plant import aligned_config
 
 
-class OldAxes:
-    """plant._Axes before issue 10, verbatim: the ideal model must stay bit-identical to it."""
+class LagAxes:
+    """The ideal model written plainly: saturation, then the first-order lag exact per step, its
+    velocity snapped onto the target within ``snap`` of max_velocity (0: never, the exact lag)."""
 
-    def __init__(self, cfgs, dt):
+    def __init__(self, cfgs, dt, snap):
         self.max_velocity = [c.max_velocity for c in cfgs]
         self.alpha = [1.0 if c.time_constant <= 0 else 1.0 - math.exp(-dt / c.time_constant) for c in cfgs]
         self.lag = [0.0 if c.time_constant <= 0 else c.time_constant / dt * a for c, a in zip(cfgs, self.alpha)]
         self.velocity = [0.0] * len(cfgs)
         self.target = [0.0] * len(cfgs)
-        self._mean = [0.0] * len(cfgs)
+        self.snap = snap
 
     def command(self, values):
         self.target = [min(max(v, -m), m) for v, m in zip(values, self.max_velocity)]
 
     def update(self):
-        v, t, mean = self.velocity, self.target, self._mean
-        if v != t:
-            for i, a in enumerate(self.alpha):
-                mean[i] = t[i] + (v[i] - t[i]) * self.lag[i]
-                nv = v[i] + a * (t[i] - v[i])
-                v[i] = t[i] if abs(t[i] - nv) <= 1e-12 * self.max_velocity[i] else nv
-        elif mean != v:
-            mean[:] = v
+        v, t = self.velocity, self.target
+        mean = [ti + (vi - ti) * lag for vi, ti, lag in zip(v, t, self.lag)]
+        for i, a in enumerate(self.alpha):
+            nv = v[i] + a * (t[i] - v[i])
+            v[i] = t[i] if abs(t[i] - nv) <= self.snap * self.max_velocity[i] else nv
         return mean
 
     def at_rest(self):
@@ -84,20 +82,46 @@ def step_input(cfg: PiezoConfig, dt: float, height: float, steps: int) -> np.nda
 
 
 # -- ideal --------------------------------------------------------------------------------------
-def test_the_ideal_model_is_bit_identical_to_the_old_axes():
+def test_the_ideal_model_is_the_exact_lag_but_for_its_snap():
+    """Against the lag that never snaps: each axis' position within SNAP x max_velocity x time_constant
+    (what the skipped tail can move), its velocity within SNAP x max_velocity; the snap itself happens."""
     g = Config().gripper
     g.jaws.time_constant = 0.0  # one axis without lag
+    cfgs = _gripper_axes(g)
     for dt in (2e-4, 1e-3 / 3):
-        new, old = IdealAxes(_gripper_axes(g), dt), OldAxes(_gripper_axes(g), dt)
+        new, exact = IdealAxes(cfgs, dt), LagAxes(cfgs, dt, snap=0.0)
+        x_new, x_exact = np.zeros(5), np.zeros(5)
+        bound = np.array([SNAP * c.max_velocity * c.time_constant for c in cfgs]) + 1e-18
+        snapped = False
         # Short holds, and long ones in which each lag settles and snaps onto its target.
         for cmd in _commands(np.random.default_rng(1)) + _commands(np.random.default_rng(2), n=6000, hold=1000):
             new.command(cmd)
-            old.command(cmd)
-            assert new.peek() == old.peek()
-            assert new.update() == old.update()
-            assert new.velocity == old.velocity and new.target == old.target
-            assert new.at_rest() == old.at_rest()
-            assert new.settled() == (old.velocity == old.target)
+            exact.command(cmd)
+            assert np.all(np.abs(np.array(new.peek()) - exact.peek()) <= SNAP * np.array(new.max_velocity))
+            x_new += np.array(new.update()) * dt
+            x_exact += np.array(exact.update()) * dt
+            assert np.all(np.abs(x_new - x_exact) <= bound * (1 + len(cfgs)))
+            assert np.all(np.abs(np.array(new.velocity) - exact.velocity) <= SNAP * np.array(new.max_velocity))
+            assert new.at_rest() == (not any(new.velocity) and not any(new.target))
+            snapped |= new.settled() and new.velocity != exact.velocity
+        assert snapped
+
+
+def test_advancing_many_steps_at_once_is_stepping_them_one_by_one():
+    g = Config().gripper
+    cfgs = _gripper_axes(g)
+    rng = np.random.default_rng(3)
+    for n in (1, 7, 167):
+        once, stepped = IdealAxes(cfgs, 2e-4), IdealAxes(cfgs, 2e-4)
+        for cmd in _commands(rng, n=40, hold=4):
+            once.command(cmd)
+            stepped.command(cmd)
+            mean = np.array(once.advance(n))
+            by_steps = np.mean([list(stepped.update()) for _ in range(n)], axis=0)  # update() reuses its list
+            tail = np.array([SNAP * c.max_velocity * c.time_constant for c in cfgs]) / (n * 2e-4)
+            assert np.all(np.abs(mean - by_steps) <= 1e-12 * np.abs(by_steps) + tail + 1e-18)
+            assert np.all(np.abs(np.array(once.velocity) - stepped.velocity) <= SNAP * np.array(once.max_velocity))
+            once.velocity = list(stepped.velocity)  # each hold from the same start
 
 
 def test_all_ideal_axes_are_one_ideal_bank_and_a_mixed_bank_keeps_each_model_exact():
@@ -106,7 +130,7 @@ def test_all_ideal_axes_are_one_ideal_bank_and_a_mixed_bank_keeps_each_model_exa
     g.jaws.model = "piezo"
     mixed = make_axes(_gripper_axes(g), 2e-4)
     assert isinstance(mixed, MixedAxes)
-    ideal = OldAxes([g.stage, g.stage, g.rotation, g.plunger], 2e-4)
+    ideal = LagAxes([g.stage, g.stage, g.rotation, g.plunger], 2e-4, SNAP)
     jaw = PiezoAxis(g.jaws.piezo, g.jaws.max_velocity, 2e-4)
     for cmd in _commands(np.random.default_rng(2), n=200):
         mixed.command(cmd)

@@ -328,5 +328,62 @@ def test_a_bond_pulls_off_at_the_hamaker_force_and_lets_go_within_its_range():
     assert left_alone == stronger
     f0 = plant._pull_off[stronger] * FORCE
     assert 0.7 * f0 < max(pulls) <= 1.01 * f0
-    # It snaps: once more than a fifth of the range apart, the element is gone within 3 ms.
-    assert 1 <= sum(s > 0.2 * c.object.adhesion.range for s in separations) <= 3
+    # It snaps: the bond is seen stretching (nm) before it goes, and once more than a fifth of the
+    # range apart, the element is gone within 3 ms (whether a 1 ms sample catches it there is chance).
+    assert max(separations) > 0.02 * c.object.adhesion.range
+    assert sum(s > 0.2 * c.object.adhesion.range for s in separations) <= 3
+
+
+@pytest.mark.parametrize("stop", ["jaw_position", "force_control"])
+def test_periods_out_of_reach_skip_pymunk_and_change_nothing(config, monkeypatch, stop):
+    """The episode up to contact and through it, with and without the out-of-reach periods skipped:
+    the same truth every period (to rounding), the first contact in the same period, and the skip taken."""
+    from mvsim import vbfm
+    from mvsim.config import Stage
+    from mvsim.episode import Loop, episode_stages
+    from mvsim.recorder import Memory
+
+    def truths(skip: bool):
+        if not skip:
+            monkeypatch.setattr(Plant, "_out_of_reach", lambda self: False)
+        loop = Loop(config(), vbfm.PAPER, Memory())
+        steps = []
+        advance = loop.plant._advance_free
+        loop.plant._advance_free = lambda: steps.append(loop.plant.time) or advance()
+        assert loop.run(episode_stages(), Stage[stop])[0]
+        monkeypatch.undo()
+        return [r["true"] for r in loop.recorder.records], len(steps)
+
+    fast, skipped = truths(True)
+    slow, none = truths(False)
+    assert skipped > 20 and none == 0
+    assert len(fast) == len(slow)
+    first = [next(i for i, t in enumerate(run) if t["contact_left"] or t["contact_right"]) if any(t["contact_left"] or t["contact_right"] for t in run) else None for run in (fast, slow)]
+    assert first[0] == first[1]
+    for a, b in zip(fast, slow):
+        for key in ("tips_x", "tips_y", "error_x", "error_y", "jaw_gap", "plunger", "object_x", "object_y", "object_length", "contact_force", "contact_force_peak"):
+            assert a[key] == pytest.approx(b[key], rel=1e-6, abs=1e-12), key
+
+
+def test_a_closing_jaw_is_stepped_from_the_period_it_can_reach_the_object(monkeypatch):
+    """Jaws closing at 0.5 mm/s (17 um a period) from 40 um off the object: the skip stops in time,
+    and the squeeze is the one of a plant stepped throughout (to 1e-4: where a pymunk body sits
+    differs by rounding, 1e-19 m, and which step a new contact starts in can follow it)."""
+    def run(skip: bool):
+        if not skip:
+            monkeypatch.setattr(Plant, "_out_of_reach", lambda self: False)
+        plant = make_plant(aligned_config(clearance=40e-6))
+        skipped, advance = [], plant._advance_free
+        plant._advance_free = lambda: skipped.append(plant.time) or advance()
+        out = []
+        for _ in range(6):
+            plant.step(Command(jaw=-0.5e-3))
+            t = plant.truth()
+            out.append((t.pose.jaw_gap, t.contact_force_peak[0], t.contact_force_mean[0], float(t.contact[0])))
+        monkeypatch.undo()
+        return np.array(out), len(skipped)
+
+    (fast, skipped), (slow, none) = run(True), run(False)
+    assert skipped == 2 and none == 0
+    assert slow[-1, 2] > 1e-6  # squeezing by the last period
+    assert np.allclose(fast, slow, rtol=1e-4, atol=1e-12)

@@ -10,7 +10,8 @@ from mvsim.camera import Camera
 from mvsim.config import FaultsConfig, IlluminationConfig, SensorConfig
 from mvsim.faults import Faults
 from mvsim.geometry import aligned_pose, initial_scene, plane_z, rectangle
-from mvsim.render import Renderer, illumination_map
+from mvsim.render import Renderer
+from mvsim.sensor import illumination_map
 from mvsim.scene import Scene, Shape
 from mvsim.vision import Vision
 
@@ -47,6 +48,20 @@ def test_photon_frames_are_seeded():
     scene = Scene((Shape("s", rectangle(-2e-5, 2e-5, -2e-5, 2e-5), 40, (0.0, 0.0)),))
     a, b, c = (Renderer(cam.resolution, 220, 0, 0, np.random.default_rng(s), sensor).render(scene, cam) for s in (3, 3, 4))
     assert np.array_equal(a, b) and not np.array_equal(a, c)
+
+
+def test_gaussian_noise_from_the_bank_is_white_and_new_every_frame():
+    """Each frame's noise is a random slice of a seeded bank (mvsim.sensor): per frame the set std
+    (with the rounding's 1/12), no correlation between neighbours or between frames at a pixel."""
+    cam = _plane_camera(300)
+    renderer = Renderer(cam.resolution, 128, 3.0, 0.0, np.random.default_rng(5))
+    frames = [renderer.render(Scene(()), cam).astype(float) - 128.0 for _ in range(6)]
+    for f in frames:
+        assert f.mean() == pytest.approx(0.0, abs=0.03)
+        assert f.std() == pytest.approx(math.sqrt(9.0 + 1 / 12), rel=0.01)
+        assert abs(np.corrcoef(f[:, 1:].ravel(), f[:, :-1].ravel())[0, 1]) < 0.01
+    for a, b in zip(frames, frames[1:]):
+        assert abs(np.corrcoef(a.ravel(), b.ravel())[0, 1]) < 0.01
 
 
 # -- lens --------------------------------------------------------------------------------------
