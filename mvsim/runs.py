@@ -36,19 +36,30 @@ SECTIONS = ("gripper_position", "camera_control", "jaw_position", "force_control
 
 @dataclass
 class RunInfo:
-    """One run directory (or one planned job without a directory) as a reader sees it."""
+    """One run directory (or one planned job without a directory) as a reader sees it.
+
+    ``config`` is the run's whole config as plain containers (enums by name, every
+    default filled in); ``cfg`` the same as a DictConfig on the schema, built when asked.
+    """
 
     path: Path
     status: str
     reason: str | None = None
     metrics: dict | None = None
-    cfg: DictConfig | None = None
+    config: dict | None = None
     overrides: list[str] = field(default_factory=list)
     t_reached: float | None = None  # s of simulated time the recorded state reaches
+    _cfg: DictConfig | None = field(default=None, repr=False)
 
     @property
     def ok(self) -> bool:
         return self.status == "completed"
+
+    @property
+    def cfg(self) -> DictConfig | None:
+        if self._cfg is None and self.config is not None:
+            self._cfg = OmegaConf.merge(_schema(), OmegaConf.create(self.config))
+        return self._cfg
 
 
 class _ConfigLoader(yaml.CSafeLoader):
@@ -74,31 +85,130 @@ def _schema() -> DictConfig:
     return OmegaConf.structured(Config)
 
 
-def load_yaml_config(path: Path) -> Any:
-    """A Hydra-written YAML file as ``OmegaConf.load`` reads it (a DictConfig or ListConfig)."""
+def read_yaml_config(path: Path) -> Any:
+    """A Hydra-written YAML file as plain containers, read by ``OmegaConf.load``'s rules."""
     with open(path, encoding="utf-8") as f:
-        data = yaml.load(f, Loader=_ConfigLoader)
-    return OmegaConf.create({} if data is None else data)
+        return yaml.load(f, Loader=_ConfigLoader)
 
 
-def _load_config(run_dir: Path) -> tuple[DictConfig | None, str | None]:
+@functools.lru_cache(maxsize=1)
+def _leaves() -> tuple[dict[str, tuple[str, bool, Any]], dict]:
+    """The schema's leaves, dotted key -> (node kind, optional, enum names or list element type),
+    and its defaults as plain containers."""
+    from omegaconf import ListConfig
+
+    import dataclasses
+
+    def walk(node: DictConfig, prefix: str, leaves: dict) -> dict:
+        for k in node.keys():
+            child = node._get_node(k)
+            key = f"{prefix}{k}"
+            if isinstance(child, DictConfig) and dataclasses.is_dataclass(child._metadata.element_type):
+                # A Dict[str, dataclass] (the controllers' presets): any key, each value that dataclass.
+                element = OmegaConf.structured(child._metadata.element_type)
+                leaves[key] = ("map", child._is_optional(), (walk(element, "", {}), OmegaConf.to_container(element)))
+            elif isinstance(child, DictConfig):
+                walk(child, key + ".", leaves)
+            elif isinstance(child, ListConfig):
+                leaves[key] = ("list", child._is_optional(), child._metadata.element_type)
+            else:
+                names = tuple(e.name for e in child.enum_type) if type(child).__name__ == "EnumNode" else None
+                leaves[key] = (type(child).__name__, child._is_optional(), names)
+        return leaves
+
+    schema = _schema()
+    return walk(schema, "", {}), OmegaConf.to_container(schema, resolve=True, enum_to_str=True)
+
+
+def _plain_value(spec: tuple[str, bool, Any], v: Any) -> tuple[bool, Any]:
+    """(True, ``v`` as the merge stores it) where ``v`` plainly has the leaf's type; else (False, None)."""
+    kind, optional, extra = spec
+    number = isinstance(v, (int, float)) and not isinstance(v, bool)
+    if v is None:
+        return optional, None
+    if kind == "FloatNode" and number:
+        return True, float(v)
+    if kind == "IntegerNode" and isinstance(v, int) and not isinstance(v, bool):
+        return True, v
+    if kind == "BooleanNode" and isinstance(v, bool):
+        return True, v
+    if kind == "StringNode" and isinstance(v, str) and "${" not in v:
+        return True, v
+    if kind == "EnumNode" and isinstance(v, str) and v in extra:
+        return True, v
+    if kind == "map" and isinstance(v, dict):
+        fields, defaults = extra
+        out = {}
+        for name, item in v.items():
+            if not isinstance(name, str) or not isinstance(item, dict):
+                return False, None
+            out[name] = dict(defaults)
+            for f, x in item.items():
+                ok, x = _plain_value(fields[f], x) if f in fields else (False, None)
+                if not ok:
+                    return False, None
+                out[name][f] = x
+        return True, out
+    if kind == "list" and isinstance(v, list):
+        if extra is float and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v):
+            return True, [float(x) for x in v]
+        if extra is int and all(isinstance(x, int) and not isinstance(x, bool) for x in v):
+            return True, list(v)
+    return False, None
+
+
+def _plain_merge(data: dict) -> dict | None:
+    """The schema's defaults updated with ``data``, when every key of it is the schema's and every value
+    plainly of its type (what Hydra writes); None for anything else, which OmegaConf then judges.
+
+    The same containers as ``OmegaConf.to_container(OmegaConf.merge(schema, data), enum_to_str=True)``
+    at a hundredth of the cost: that merge took a third of a report's time.
+    """
+    import copy
+
+    leaves, defaults = _leaves()
+    out = copy.deepcopy(defaults)
+
+    def visit(d: dict, into: dict, prefix: str) -> bool:
+        for k, v in d.items():
+            key = f"{prefix}{k}"
+            if isinstance(v, dict) and leaves.get(key, ("",))[0] != "map":
+                if not isinstance(k, str) or key in leaves or not isinstance(into.get(k), dict) or not visit(v, into[k], key + "."):
+                    return False
+                continue
+            spec = leaves.get(key) if isinstance(k, str) else None
+            ok, value = _plain_value(spec, v) if spec is not None else (False, None)
+            if not ok:
+                return False
+            into[k] = value
+        return True
+
+    return out if visit(data, out, "") else None
+
+
+def _load_config(run_dir: Path) -> tuple[dict | None, DictConfig | None, str | None]:
+    """The run's config as plain containers, the DictConfig if it had to be built to judge it, and what is wrong."""
     path = run_dir / ".hydra" / "config.yaml"
     try:
-        loaded = load_yaml_config(path)
+        data = read_yaml_config(path)
     except FileNotFoundError:
-        return None, "no .hydra/config.yaml"
-    except (OSError, UnicodeDecodeError, yaml.YAMLError, OmegaConfBaseException) as exc:
-        return None, f"broken .hydra/config.yaml ({type(exc).__name__})"
-    if not isinstance(loaded, DictConfig):
-        return None, "broken .hydra/config.yaml (not a mapping)"
+        return None, None, "no .hydra/config.yaml"
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        return None, None, f"broken .hydra/config.yaml ({type(exc).__name__})"
+    if not isinstance(data, dict):
+        return None, None, "broken .hydra/config.yaml (not a mapping)"
     schema = _schema()
-    missing = [k for k in schema if k not in loaded and k not in rundir.DIRECTORY_KEYS]
+    missing = [k for k in schema if k not in data and k not in rundir.DIRECTORY_KEYS]
     if missing:
-        return None, f"broken .hydra/config.yaml (no {', '.join(missing[:3])}{' ...' if len(missing) > 3 else ''})"
+        return None, None, f"broken .hydra/config.yaml (no {', '.join(missing[:3])}{' ...' if len(missing) > 3 else ''})"
+    plain = _plain_merge(data)
+    if plain is not None:
+        return plain, None, None
     try:
-        return OmegaConf.merge(schema, loaded), None
+        cfg = OmegaConf.merge(schema, OmegaConf.create(data))
     except OmegaConfBaseException as exc:
-        return None, f"broken .hydra/config.yaml ({getattr(exc, 'full_key', None) or type(exc).__name__}: wrong type)"
+        return None, None, f"broken .hydra/config.yaml ({getattr(exc, 'full_key', None) or type(exc).__name__}: wrong type)"
+    return OmegaConf.to_container(cfg, resolve=True, enum_to_str=True), cfg, None
 
 
 def _metrics_problem(metrics: Any) -> str | None:
@@ -134,8 +244,8 @@ def _partial_state(run_dir: Path) -> tuple[float | None, str]:
 def inspect(run_dir: Path) -> RunInfo:
     """What ``run_dir`` holds; never raises for a broken or partial run."""
     run_dir = Path(run_dir)
-    cfg, cfg_problem = _load_config(run_dir)
-    info = RunInfo(run_dir, "completed", cfg=cfg, overrides=_overrides(run_dir))
+    config, cfg, cfg_problem = _load_config(run_dir)
+    info = RunInfo(run_dir, "completed", config=config, overrides=_overrides(run_dir), _cfg=cfg)
     status = rundir.read_status(run_dir)
     state = status.get("status") if status else None
     if cfg_problem:

@@ -1,3 +1,4 @@
+import logging
 import subprocess
 import sys
 import time
@@ -7,6 +8,21 @@ import pytest
 from hydra import compose, initialize_config_module
 
 from mvsim.cli import build_config
+
+
+@pytest.fixture(autouse=True)
+def _root_logging_restored():
+    """A test that runs the CLI in-process gets Hydra's job logging on the root logger, its stream
+    handler bound to that test's captured stderr: take it off again, or later tests log into a
+    closed stream."""
+    root = logging.getLogger()
+    handlers, level = list(root.handlers), root.level
+    yield
+    for h in root.handlers[:]:
+        if h not in handlers:
+            root.removeHandler(h)
+            h.close()
+    root.setLevel(level)
 
 
 @pytest.fixture

@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -484,14 +485,40 @@ def test_run_configs_are_read_as_omegaconf_reads_them(tmp_path):
     import yaml
     from omegaconf import OmegaConf
 
-    from mvsim.runs import load_yaml_config
+    from mvsim.runs import read_yaml_config
 
     text = "a: 1e-05\nb: 5.0e-06\nc: 2026-12-14\nd: [1, 2.5, .inf]\ne: {f: null, g: 'x: y', h: true}\ni: 10\n"
     path = tmp_path / "config.yaml"
     path.write_text(text)
-    ours, theirs = load_yaml_config(path), OmegaConf.load(path)
-    assert OmegaConf.to_container(ours) == OmegaConf.to_container(theirs)
-    assert isinstance(ours.a, float) and isinstance(ours.c, str) and isinstance(ours.i, int)
+    ours, theirs = read_yaml_config(path), OmegaConf.load(path)
+    assert ours == OmegaConf.to_container(theirs)
+    assert isinstance(ours["a"], float) and isinstance(ours["c"], str) and isinstance(ours["i"], int)
     path.write_text("a: 1\na: 2\n")
     with pytest.raises(yaml.YAMLError):
-        load_yaml_config(path)
+        read_yaml_config(path)
+
+
+@pytest.mark.parametrize("overrides", [[], ["sample_hz=10", "controller/force=pi", "vision.gap_method=find_peaks", "stop_after=hold"],
+                                       ["camera=microscope", "actuator=piezo", "camera.principal_point=[500,499.5]", "+start=below"],
+                                       ["controller.force.presets.30.kp=2", "faults.latency=1", "camera.noise_std=3"]])
+def test_a_run_config_read_without_omegaconf_is_the_one_omegaconf_merges(compose_cfg, tmp_path, overrides):
+    """The readers' plain merge of .hydra/config.yaml onto the schema gives OmegaConf's containers
+    (ints as floats where the schema says float, enums by name, presets filled); anything it does not
+    plainly accept goes to OmegaConf, which judges it: an unknown key or a wrong type is a broken config."""
+    from omegaconf import OmegaConf
+
+    from mvsim import runs
+
+    cfg = compose_cfg(*overrides)
+    path = tmp_path / ".hydra" / "config.yaml"
+    path.parent.mkdir()
+    path.write_text(OmegaConf.to_yaml(cfg))
+    expected = OmegaConf.to_container(OmegaConf.merge(runs._schema(), OmegaConf.load(path)), resolve=True, enum_to_str=True)
+    plain, judged, problem = runs._load_config(tmp_path)
+    assert problem is None and judged is None  # the plain path took it
+    assert plain == expected
+    assert runs.inspect(tmp_path).cfg.sample_hz == cfg.sample_hz
+    for line, broken in ((r"^sample_hz: .*$", "sample_hz: fast"), (r"^seed: .*$", "seed: 0\nnot_a_key: 1")):
+        path.write_text(re.sub(line, broken, OmegaConf.to_yaml(cfg), count=1, flags=re.M))
+        plain, _, problem = runs._load_config(tmp_path)
+        assert plain is None and problem.startswith("broken .hydra/config.yaml"), (why, problem)

@@ -320,7 +320,7 @@ def _paper_figures(doc: Document, t: paper.Comparison, runs: list[Run], show: Ru
                 if df is not None and r.params["force_controller"] not in series:
                     series[r.params["force_controller"]] = df
         if series:
-            ref = float(next(iter(paper.usable(runs, "episode", "force_control"))).cfg.reference_force)
+            ref = float(next(iter(paper.usable(runs, "episode", "force_control"))).flat["reference_force"])
             doc.add(Figure("Force control and hold at 30 Hz with the centre-point method, one line per force controller: the true contact force (left) "
                            "and the VBFM error, measured minus true (right).", F.force_controllers(dict(sorted(series.items())), ref)))
     elif t.name == "calibration":
@@ -342,7 +342,7 @@ def _paper_figures(doc: Document, t: paper.Comparison, runs: list[Run], show: Ru
 
 def _showcase_figures(doc: Document, show: Run, df: pd.DataFrame, roots: list[Path]) -> None:
     name = catalog.relative_path(show.path, roots)
-    ref = float(show.cfg.reference_force)
+    ref = float(show.flat["reference_force"])
     doc.add(Figure(f"Force control and hold in {name} (the paper's Fig. 13): measured (VBFM) and true force, the reference, the +-2 % settling band; "
                    "right, the same near the reference with the +-0.5 % band.", F.force_response(df, ref)))
     doc.add(Figure(f"The gap measurement's error in {name}: measured minus true G2 over jaw position, force control and hold.", F.gap_error(df)))

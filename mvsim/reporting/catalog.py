@@ -37,7 +37,7 @@ class Run:
     """A run as the report sees it: the reader's record, the run's config flattened, its parameters."""
 
     path: Path
-    cfg: Any  # DictConfig or None
+    info: runs_api.RunInfo | None
     metrics: dict | None
     problem: str | None = None
     params: dict = field(default_factory=dict)
@@ -45,39 +45,41 @@ class Run:
     overrides: list[str] = field(default_factory=list)
     flat: dict = field(default_factory=dict)  # dotted config key -> value
 
+    @property
+    def cfg(self):
+        """The run's config as a DictConfig (built on first use), or None."""
+        return None if self.info is None else self.info.cfg
 
-def _camera_kind(cam: Any) -> str:
+
+def _camera_kind(flat: dict) -> str:
     """``realistic`` for a camera with a photon sensor, a lens or uneven light; else ``ideal``."""
-    lit = cam.illumination.vignetting != 0 or cam.illumination.gradient != 0
-    return "realistic" if cam.sensor.model == "photon" or cam.optics.f_number is not None or lit else "ideal"
+    lit = flat["camera.illumination.vignetting"] != 0 or flat["camera.illumination.gradient"] != 0
+    return "realistic" if flat["camera.sensor.model"] == "photon" or flat["camera.optics.f_number"] is not None or lit else "ideal"
 
 
-def params(cfg) -> dict:
-    """The parameters the tables group runs by."""
-    camera = _camera_kind(cfg.camera)
-    actuator = "piezo" if "piezo" in (cfg.gripper.jaws.model, cfg.gripper.stage.model) else "ideal"
-    f = cfg.faults
-    faults = bool(f.latency or f.drop_rate or any(getattr(f, w).start is not None for w in ("exposure", "stuck", "shift")))
+def params(flat: dict) -> dict:
+    """The parameters the tables group runs by, from a run's flattened config."""
+    faults = bool(flat["faults.latency"] or flat["faults.drop_rate"] or any(flat[f"faults.{w}.start"] is not None for w in ("exposure", "stuck", "shift")))
     return {
-        "label": str(cfg.label),
-        "camera": camera,
-        "actuator": actuator,
-        "blur_px": float(cfg.camera.blur_sigma),
-        "noise": float(cfg.camera.noise_std),
-        "angle": float(cfg.gripper.angle),
-        "start_mm": "[" + ", ".join(f"{v * 1e3:g}" for v in cfg.gripper.position[:2]) + "]",
-        "seed": int(cfg.seed),
+        "label": str(flat["label"]),
+        "camera": _camera_kind(flat),
+        "actuator": "piezo" if "piezo" in (flat["gripper.jaws.model"], flat["gripper.stage.model"]) else "ideal",
+        "blur_px": float(flat["camera.blur_sigma"]),
+        "noise": float(flat["camera.noise_std"]),
+        "angle": float(flat["gripper.angle"]),
+        "start_mm": "[" + ", ".join(f"{v * 1e3:g}" for v in flat["gripper.position"][:2]) + "]",
+        "seed": int(flat["seed"]),
         "faults": faults,
-        "task": cfg.task.name,
-        "sample_hz": float(cfg.sample_hz),
-        "gripper_controller": cfg.controller.gripper.name,
-        "force_controller": cfg.controller.force.name,
-        "gap_method": str(cfg.vision.gap_method.name),
-        "stop_after": None if cfg.stop_after is None else str(cfg.stop_after.name),
-        "zoom_focal_length": float(cfg.camera.zoom.focal_length),
-        "jaw_velocity": float(cfg.calibration.jaw_velocity),
-        "jaw_mode": str(cfg.jaw_position.mode),
-        "reference_force": float(cfg.reference_force),
+        "task": flat["task.name"],
+        "sample_hz": float(flat["sample_hz"]),
+        "gripper_controller": flat["controller.gripper.name"],
+        "force_controller": flat["controller.force.name"],
+        "gap_method": str(flat["vision.gap_method"]),
+        "stop_after": None if flat["stop_after"] is None else str(flat["stop_after"]),
+        "zoom_focal_length": float(flat["camera.zoom.focal_length"]),
+        "jaw_velocity": float(flat["calibration.jaw_velocity"]),
+        "jaw_mode": str(flat["jaw_position.mode"]),
+        "reference_force": float(flat["reference_force"]),
     }
 
 
@@ -117,7 +119,7 @@ def _under(key: str, prefix: str) -> bool:
 
 def paper_scenario(run: Run, varies: tuple[str, ...] = ()) -> bool:
     """The run ran the paper's scenario, but for the keys at or below ``varies`` (and bookkeeping)."""
-    if run.cfg is None:
+    if not run.flat:
         return False
     allowed = BOOKKEEPING + tuple(varies)
     return all(any(_under(k, a) for a in allowed) for k in differences(run))
@@ -135,8 +137,8 @@ def find_runs(dirs: list[Path]) -> list[Run]:
     out = []
     for info in sorted(runs_api.find(dirs), key=lambda i: natural_key(str(i.path))):
         problem = None if info.ok else f"{info.status}: {info.reason}"
-        flat = _flat_config(info.cfg) if info.cfg is not None else {}
-        out.append(Run(info.path, info.cfg, info.metrics, problem, params(info.cfg) if info.cfg is not None else {}, info.status, list(info.overrides), flat))
+        flat = flatten(info.config) if info.config is not None else {}
+        out.append(Run(info.path, info, info.metrics, problem, params(flat) if flat else {}, info.status, list(info.overrides), flat))
     return out
 
 

@@ -28,6 +28,7 @@ SAME = ("matches", "meets the bound", "reproduced", "completed")
 BETTER = ("better",)
 BAD = ("worse", "misses the bound", "not reproduced", "failed")
 # Blue, green, orange, grey: told apart without red-green vision too.
+SCREEN_DPI, PRINT_DPI = 110, 200  # figures in the HTML and in the PDF
 COLOURS = {"same": "#d3e4f5", "better": "#d5efd5", "bad": "#f9d7b5", "other": "#e8e8e8"}
 LEGEND = "Cell colours: blue = matches or meets the paper's bound, green = better than the paper, orange = worse, misses the bound or not reproduced."
 
@@ -77,7 +78,8 @@ class Figure:
         import matplotlib.pyplot as plt
 
         self.size = tuple(self.fig.get_size_inches())
-        self.png, self.png_print = _png_bytes(self.fig, 110), _png_bytes(self.fig, 200)
+        self.png_print = _png_bytes(self.fig, PRINT_DPI)
+        self.png = _downscaled(self.png_print, SCREEN_DPI / PRINT_DPI)  # drawing it again would double the figures' cost
         plt.close(self.fig)
         self.fig = None
 
@@ -112,6 +114,19 @@ def _png_bytes(fig, dpi: int) -> bytes:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
     return buf.getvalue()
+
+
+def _downscaled(png: bytes, scale: float) -> bytes:
+    """The PNG ``png`` resized by ``scale`` (area averaging)."""
+    import cv2
+
+    img = cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_UNCHANGED)
+    h, w = img.shape[:2]
+    small = cv2.resize(img, (max(1, round(w * scale)), max(1, round(h * scale))), interpolation=cv2.INTER_AREA)
+    ok, out = cv2.imencode(".png", small)
+    if not ok:
+        raise RuntimeError("PNG encoding failed")
+    return out.tobytes()
 
 
 _HTML = jinja2.Environment(autoescape=True).from_string(
@@ -176,28 +191,43 @@ TEXT_W = PAGE_W - 2 * MARGIN  # 505 pt: a 7 in figure (504 pt) fits unscaled
 BODY, NOTE, TABLE, CAPTION = 9.0, 8.0, 8.0, 8.5
 HEADING = {1: 15.0, 2: 12.0, 3: 10.0}
 LEADING = 1.25
+ASCENT = 0.8  # em from the top of a line to its baseline
 PAD = 2.0  # pt around a cell's text
 
 
 class _Measure:
-    """Text widths in pt, from the font matplotlib draws with (DejaVu Sans)."""
+    """Text widths in pt, from DejaVu Sans.
 
-    def __init__(self):
+    The PDF draws its text in the built-in Helvetica when it can (``core``: no
+    font embedded; matplotlib lays an embedded font out glyph by glyph with
+    FreeType, 3.7 times slower, and the tables' text was most of the report's
+    time). DejaVu is some 20 % wider than Helvetica on this text, so what is
+    measured to fit a column fits it in either.
+    """
+
+    def __init__(self, core: bool = False):
         from matplotlib.font_manager import FontProperties
         from matplotlib.textpath import TextToPath
 
+        self.weight = {False: "medium" if core else "normal", True: "bold"}  # Helvetica's regular weight is "medium"
         self._ttp = TextToPath()
-        self._props = {False: FontProperties(family="DejaVu Sans"), True: FontProperties(family="DejaVu Sans", weight="bold")}
-        self._cache: dict[tuple[str, bool], float] = {}
+        self._props = {False: FontProperties(family="DejaVu Sans", weight="normal"), True: FontProperties(family="DejaVu Sans", weight="bold")}
+        self._chars: dict[tuple[str, bool], float] = {}
 
     def width(self, text: str, size: float, bold: bool = False) -> float:
-        key = (text, bold)
-        if key not in self._cache:
-            prop = self._props[bold].copy()
-            prop.set_size(100.0)
-            w, _, _ = self._ttp.get_text_width_height_descent(text, prop, ismath=False)
-            self._cache[key] = w / 100.0
-        return self._cache[key] * size
+        """The sum of the characters' widths (laid out alone: without kerning, which only narrows)."""
+        total = 0.0
+        for c in text:
+            key = (c, bold)
+            if key not in self._chars:
+                prop = self._props[bold].copy()
+                prop.set_size(100.0)
+                # Between two bars, so that a space or a character's side bearings are measured too.
+                bars, _, _ = self._ttp.get_text_width_height_descent("||", prop, ismath=False)
+                w, _, _ = self._ttp.get_text_width_height_descent(f"|{c}|", prop, ismath=False)
+                self._chars[key] = (w - bars) / 100.0
+            total += self._chars[key]
+        return total * size
 
     def wrap(self, text: str, width: float, size: float, bold: bool = False) -> list[str]:
         """Greedy word wrap to ``width`` pt; a word longer than the width is broken where it must be."""
@@ -244,7 +274,7 @@ class _Pages:
         self.ax.set_ylim(PAGE_H, 0)
         self.ax.axis("off")
         self.count += 1
-        self.ax.text(PAGE_W / 2, PAGE_H - MARGIN / 2, str(self.count), fontsize=NOTE, ha="center", va="center", color="#555")
+        self.ax.text(PAGE_W / 2, PAGE_H - MARGIN / 2, str(self.count), fontsize=NOTE, fontweight=self.m.weight[False], ha="center", va="center", color="#555")
         self.y = MARGIN
 
     def flush(self) -> None:
@@ -267,7 +297,8 @@ class _Pages:
         step = size * LEADING
         for line in lines:
             self.need(step)
-            self.ax.text(x, self.y, line, fontsize=size, fontweight="bold" if bold else "normal", color=colour, va="top", ha="left")
+            # On the baseline: "top" aligns each line's ink, which moves a line without capitals up.
+            self.ax.text(x, self.y + ASCENT * size, line, fontsize=size, fontweight=self.m.weight[bold], color=colour, va="baseline", ha="left")
             self.y += step
         self.y += gap
 
@@ -342,7 +373,7 @@ def _table(p: _Pages, t: Table) -> None:
                 p.text(f"{t.title} (continued)", NOTE, bold=True, colour="#333", gap=1)
             x = MARGIN
             for lines, w in zip(header, widths):
-                p.ax.add_patch(_rect(x, p.y, w, head_h, "#e8e8e8"))
+                p.ax.add_artist(_rect(x, p.y, w, head_h, "#e8e8e8"))
                 _cell_text(p, x, p.y, lines, bold=True)
                 x += w
             p.y += head_h
@@ -357,7 +388,7 @@ def _table(p: _Pages, t: Table) -> None:
             x = MARGIN
             for j, lines, w in zip(cols, row, widths):
                 mark = t.marks[i][j] if t.marks else ""
-                p.ax.add_patch(_rect(x, p.y, w, h, COLOURS[tone(mark)] if tone(mark) else "white"))
+                p.ax.add_artist(_rect(x, p.y, w, h, COLOURS[tone(mark)] if tone(mark) else "white"))
                 _cell_text(p, x, p.y, lines)
                 x += w
             p.y += h
@@ -376,7 +407,7 @@ def _rect(x: float, y: float, w: float, h: float, colour: str):
 
 def _cell_text(p: _Pages, x: float, y: float, lines: list[str], bold: bool = False) -> None:
     if any(lines):
-        p.ax.text(x + PAD, y + PAD, "\n".join(lines), fontsize=TABLE, fontweight="bold" if bold else "normal", va="top", ha="left", linespacing=LEADING)
+        p.ax.text(x + PAD, y + PAD, "\n".join(lines), fontsize=TABLE, fontweight=p.m.weight[bold], va="top", ha="left", linespacing=LEADING)
 
 
 def _figure(p: _Pages, f: Figure) -> None:
@@ -408,8 +439,11 @@ def write_pdf(doc: Document, path: Path) -> int:
     from matplotlib.backends.backend_pdf import PdfPages
 
     tmp = path.with_name(f".{path.name}.tmp")
-    with PdfPages(tmp, metadata={"Title": doc.title, "Creator": "mvsim"}) as pdf:
-        p = _Pages(pdf, _Measure())
+    # The built-in fonts hold Latin-1 only (WinAnsi): a document with any other character embeds DejaVu Sans.
+    core = all(_latin1(t) for t in _texts(doc))
+    style = {"pdf.use14corefonts": True, "font.family": "sans-serif", "font.sans-serif": ["Helvetica"]} if core else {}
+    with matplotlib.rc_context(style), PdfPages(tmp, metadata={"Title": doc.title, "Creator": "mvsim"}) as pdf:
+        p = _Pages(pdf, _Measure(core))
         p.new()
         p.text(doc.title, HEADING[1], bold=True, gap=8)
         for b in doc.blocks:
@@ -427,6 +461,28 @@ def write_pdf(doc: Document, path: Path) -> int:
         pages = p.count
     tmp.replace(path)
     return pages
+
+
+def _texts(doc: Document):
+    """Every text the PDF draws (figures are pictures)."""
+    yield doc.title
+    for b in doc.blocks:
+        if isinstance(b, (Heading, Text)):
+            yield b.text
+        elif isinstance(b, Table):
+            yield from (b.title, b.note, b.csv or "", *b.headers)
+            for row in b.cells:
+                yield from map(str, row)
+        elif isinstance(b, Figure):
+            yield b.caption
+
+
+def _latin1(text: str) -> bool:
+    try:
+        text.encode("cp1252")
+    except UnicodeEncodeError:
+        return False
+    return True
 
 
 def finite(v: Any) -> bool:
