@@ -10,10 +10,12 @@ bits), blurs the whole frame once by the largest blur of any part (the camera's,
 defocus), applies the light and the camera's noise (the photon sensor's as one Gaussian of its
 variance, each noise term a random slice of a bank of normal values drawn before the loop, as
 mvsim's are), thresholds and takes the moments of the jaws and the object, steps the plant's own
-pymunk space (its bodies and constraints) as many times as the plant steps, and writes the frames
-``record.images`` keeps to an LZ4 MCAP (a noisy frame as its float32 radiance, as mvsim does). ``floor_ratio`` is the episode's wall time over the
-floor's; ``floor_ratio_by_part`` the same per part (the floor's full-frame vision costs more than
-mvsim's, which works in the parts' boxes).
+pymunk space (its bodies and constraints) as many times as the plant steps it (not in the periods
+the plant skips because no part can reach the object), and writes the frames ``record.images``
+keeps to an LZ4 MCAP (a noisy frame as its float32 radiance, as mvsim does). ``floor_ratio`` is
+the episode's wall time over the floor's; ``floor_ratio_by_part`` the same per part (the floor's
+full-frame vision costs more than mvsim's, which works in the parts' boxes);
+``noise_ms_per_frame`` what drawing one frame's noise costs the camera.
 
 The split wraps the loop's parts with timers here, outside the library. ``--json`` writes the
 medians over the repeats (the machine is shared: the median, not the best).
@@ -88,6 +90,11 @@ def run(cfg) -> dict:
             scenes.append((scene, camera))
             return render_into(scene, camera)
 
+        # The periods in which the plant steps pymunk (it skips those where nothing can touch the object).
+        skipped: set[int] = set()
+        advance_free = plant._advance_free
+        plant._advance_free = lambda: skipped.add(len(scenes) - 1) or advance_free()
+
         renderer.render_into = keep
         plant.step = timed("physics", plant.step)
         plant.truth = timed("physics", plant.truth)
@@ -110,7 +117,7 @@ def run(cfg) -> dict:
     COST["control"] = COST.pop("stage") - COST["vision"]
     cost = {name: COST[name] for name in PARTS}
     cost["other"] = wall - sum(cost.values())
-    floor_cost = floor(cfg, scenes, plant.substeps)
+    floor_cost = floor(cfg, scenes, plant.substeps, skipped)
     noise_ms = noise_per_frame(renderer)
     return {
         "completed": completed,
@@ -126,8 +133,9 @@ def run(cfg) -> dict:
     }
 
 
-def floor(cfg, scenes: list, substeps: int) -> dict[str, float]:
-    """The floor loop over ``scenes``; wall time per part, s."""
+def floor(cfg, scenes: list, substeps: int, skipped: set[int]) -> dict[str, float]:
+    """The floor loop over ``scenes``, ``substeps`` pymunk steps a period but in the periods the plant
+    ``skipped``; wall time per part, s."""
     cost = dict.fromkeys(("physics", "render", "vision", "recording"), 0.0)
     # The plant's own pymunk space (its bodies and constraints), stepped bare: Chipmunk's cost without mvsim's Python.
     space = Plant(cfg.gripper, cfg.object, cfg.sample_hz, cfg.physics.max_step, np.random.default_rng(0)).space
@@ -150,7 +158,7 @@ def floor(cfg, scenes: list, substeps: int) -> dict[str, float]:
         channel = writer.register_channel(topic="/camera/image", message_encoding="raw", schema_id=schema)
         for k, (scene, camera) in enumerate(scenes):
             t0 = time.perf_counter()
-            for _ in range(substeps):
+            for _ in range(0 if k in skipped else substeps):
                 space.step(dt)
             t1 = time.perf_counter()
             frame[...] = blank

@@ -54,6 +54,13 @@ class NoiseBank:
         """A random slice of ``n`` values for one frame's noise: (offset, sign)."""
         return int(rng.integers(0, self.size - n + 1)), 1 if rng.random() < 0.5 else -1
 
+    def scale_into(self, draw: Draw, scale: np.ndarray) -> np.ndarray:
+        """``scale`` (float32) multiplied in place by the noise of ``draw``: the same values as :meth:`field`."""
+        offset, sign = draw
+        if sign < 0:
+            np.negative(scale, out=scale)
+        return np.multiply(scale, self.values[offset : offset + scale.size].reshape(scale.shape), out=scale)
+
     def field(self, draw: Draw, shape: tuple[int, int], scale: Any) -> np.ndarray:
         """The noise (h, w) of ``draw`` times ``scale`` (a number or an array of that shape), float32."""
         offset, sign = draw
@@ -124,17 +131,21 @@ class Exposure:
             if self.noise_std > 0:
                 img = img + self.bank.field(draws[0], shape, np.float32(self.noise_std))
             return to_mono8(img)
-        electrons = img * np.float32(s.exposure * s.full_well / 255.0)
+        # Full-frame arithmetic in place (out=): each temporary frame costs as much as the operation.
+        electrons = np.multiply(img, np.float32(s.exposure * s.full_well / 255.0))
         # Shot noise (Poisson, variance = mean) in its Gaussian limit, exact to < 1 % above ~100 e-
         # (the darkest part here holds several hundred), plus read noise: one draw of the summed variance.
-        sd = np.sqrt(electrons + np.float32(s.read_noise**2))
-        electrons += self.bank.field(draws[0], shape, sd)
+        noise = np.add(electrons, np.float32(s.read_noise**2))
+        np.sqrt(noise, out=noise)
+        electrons += self.bank.scale_into(draws[0], noise)
         # A pixel holds at most its full well, whatever the gain does after it.
         np.clip(electrons, 0.0, np.float32(s.full_well), out=electrons)
         top = float(2**s.bit_depth - 1)
-        dn = np.clip(np.rint(electrons * np.float32(s.gain * top / s.full_well)), 0.0, top)
+        dn = np.multiply(electrons, np.float32(s.gain * top / s.full_well), out=electrons)
+        np.rint(dn, out=dn)
+        np.clip(dn, 0.0, top, out=dn)
         # Mono8 output keeps the ADC's 8 most significant bits.
-        out = np.floor(dn * np.float32(2.0 ** (8 - s.bit_depth)))
+        out = np.floor(np.multiply(dn, np.float32(2.0 ** (8 - s.bit_depth)), out=dn), out=dn)
         if self.noise_std > 0:
             # camera.noise_std on a photon sensor: further noise of the electronics, grey levels.
             return to_mono8(out + self.bank.field(draws[1], shape, np.float32(self.noise_std)))

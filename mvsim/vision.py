@@ -46,6 +46,7 @@ _PLATEAU_PX = 4  # px at the start of the front window that lie inside the bar
 _FRONT_TAIL_PX = 6  # px past a jaw's front edge that its coverage is summed over (a 2 px blur's tail)
 _FLAT_DEGREE = 4  # the backlight varies over hundreds of pixels: a smooth surface of this degree holds it
 _FLAT_STEP_PX = 8  # the flat frames' pixels it is fitted to: every n-th in each direction
+_FLAT_ROWS = 64  # rows of the flat field's surface evaluated at once
 _EXPOSURE_TOLERANCE = 0.02  # relative change of the background level that is corrected
 
 
@@ -61,8 +62,14 @@ def _smooth_surface(img: np.ndarray) -> np.ndarray:
 
     a = basis(u, v)
     coef, *_ = np.linalg.lstsq(a.reshape(-1, a.shape[-1]), img[::_FLAT_STEP_PX, ::_FLAT_STEP_PX].ravel(), rcond=None)
-    vv, uu = np.mgrid[0:h, 0:w].astype(np.float32)
-    return (basis(uu, vv) @ coef.astype(np.float32)).astype(np.float32)
+    coef = coef.astype(np.float32)
+    out = np.empty((h, w), dtype=np.float32)
+    uu = np.arange(w, dtype=np.float32)[None, :]
+    # A block of rows at a time: the whole frame's basis took 150 MB, and the values are the same.
+    for r0 in range(0, h, _FLAT_ROWS):
+        vv = np.arange(r0, min(h, r0 + _FLAT_ROWS), dtype=np.float32)[:, None]
+        out[r0 : r0 + _FLAT_ROWS] = basis(*np.broadcast_arrays(uu, vv)) @ coef
+    return out
 
 
 def _blur_reach(blur_px: float) -> int:
