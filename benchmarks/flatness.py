@@ -31,8 +31,7 @@ from mvsim.recorder import Recorder, image_policy
 def periods(cfg) -> list[tuple[str, float]]:
     """(stage, wall time s) of every control period of one episode."""
     out: list[tuple[str, float]] = []
-    with tempfile.TemporaryDirectory() as tmp:
-        recorder = Recorder(Path(tmp), image_policy(cfg.record.images))
+    with tempfile.TemporaryDirectory() as tmp, Recorder(Path(tmp), image_policy(cfg.record.images)) as recorder:
         loop = Loop(cfg, vbfm.PAPER, recorder)
         state = recorder.state
         last = [time.perf_counter()]
@@ -68,16 +67,19 @@ def main() -> None:
             by_stage[stage].append(wall)
         for stage, walls in by_stage.items():
             table[stage][f"hold {hold:g} s"] = statistics.median(walls) * 1e3
-        longest = by_stage["hold"]
-    tenth = max(1, len(longest) // 10)
-    first, last = statistics.median(longest[:tenth]), statistics.median(longest[-tenth:])
+        longest = by_stage.get("hold", [])
     heads = [f"hold {h:g} s" for h in args.holds]
     print(f"{'ms per period':<18}" + "".join(f"{h:>12}" for h in heads))
     for stage, row in table.items():
         print(f"{stage:<18}" + "".join(f"{row.get(h, float('nan')):12.2f}" for h in heads))
-    print(f"hold of {args.holds[-1]:g} s: first tenth {first * 1e3:.2f} ms, last tenth {last * 1e3:.2f} ms per period (ratio {last / first:.2f})")
+    result = {"ms_per_period": table}
+    if longest:  # not with a stop_after before the hold
+        tenth = max(1, len(longest) // 10)
+        first, last = statistics.median(longest[:tenth]), statistics.median(longest[-tenth:])
+        print(f"hold of {args.holds[-1]:g} s: first tenth {first * 1e3:.2f} ms, last tenth {last * 1e3:.2f} ms per period (ratio {last / first:.2f})")
+        result.update(hold_first_tenth_ms=first * 1e3, hold_last_tenth_ms=last * 1e3)
     if args.json is not None:
-        args.json.write_text(json.dumps({"ms_per_period": table, "hold_first_tenth_ms": first * 1e3, "hold_last_tenth_ms": last * 1e3}, indent=2) + "\n")
+        args.json.write_text(json.dumps(result, indent=2) + "\n")
 
 
 if __name__ == "__main__":

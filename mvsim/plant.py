@@ -88,7 +88,8 @@ _JOINT_CORRECTION = 0.2
 _NO_FORCE = (0.0, 0.0)
 _LENGTH_VERTICES = 360  # outline vertices for the true length along the squeeze axis
 # Internal length: a part this much further from the object than it can travel in a period
-# cannot touch it in that period (200 times the overlap pymunk leaves between touching shapes).
+# cannot touch it in that period (200 times the overlap pymunk leaves between touching shapes;
+# the object's extent and the parts' travel are bounded on their own).
 _REACH_MARGIN = 1.0
 
 
@@ -234,8 +235,10 @@ class Plant:
         plunger_shape.elasticity = 0.0
         plunger_shape.collision_type = _CT_PLUNGER
         self.space.add(self.base, *self.jaws.values(), self.plunger, plunger_shape, *shapes)
-        # Each part with the axis that moves it besides the stage: 3 the jaws, 4 the plunger.
-        self._parts = [(shape, 3) for shape in shapes] + [(plunger_shape, 4)]
+        # Each part's outline on its body and the axis that moves it besides the stage: 3 the jaws
+        # (body 1 left, 2 right), 4 the plunger (body 3).
+        self._parts = [([tuple(v) for v in shape.get_vertices()], 1 + i // 2, 3) for i, shape in enumerate(shapes)]
+        self._parts.append(([tuple(v) for v in plunger_shape.get_vertices()], 3, 4))
         self._jaw_gap = g.jaw_gap / LENGTH
         self._plunger_pos = g.plunger_position / LENGTH
         self._max_gap = g.max_jaw_gap / LENGTH
@@ -336,6 +339,7 @@ class Plant:
             # Vertices just outside the circle, so that each flat segment's middle (the apex face
             # a jaw meets) lies on it: the collision shape is the rendered outline, not a chord inside it.
             r_v = radius / math.cos(half / _ARC_SEGMENTS)
+            self._vertex_radius = r_v  # the outline's corners, beyond the nominal radius
             arc = [(r_v * math.cos(phi + t) - self._rest * d[0], r_v * math.sin(phi + t) - self._rest * d[1]) for t in np.linspace(-half, half, _ARC_SEGMENTS + 1)]
             verts = [(-self._rest * d[0], -self._rest * d[1])] + arc
             body = pymunk.Body(m_elem, pymunk.moment_for_poly(m_elem, verts))
@@ -395,7 +399,8 @@ class Plant:
 
     def _out_of_reach(self) -> bool:
         """No part can touch the object within this period: it is at rest and unbonded, and each
-        part is further from it than the part can travel (the axes' speed bounds)."""
+        part is further from it than the part can travel (the axes' speed bounds). Reads the
+        actuators' exact pose, not pymunk's bodies, and changes nothing."""
         if self._bonds:
             return False
         bodies = (self.centre, *self.elements)
@@ -409,25 +414,34 @@ class Plant:
         # The jaws' and the plunger's travel limits are handled step by step.
         if self._jaw_gap - vj * T < 0.0 or self._jaw_gap + vj * T > self._max_gap or self._plunger_pos - vp * T < 0.0 or self._plunger_pos + vp * T > self._stroke:
             return False
-        self._place_exactly()
         centre = self.centre.position
-        radius = max((b.position - centre).length for b in self.elements) + (self._radius - self._rest)
-        base = self.base.position
-        for shape, axis in self._parts:
-            bb = shape.cache_bb()
-            lever = max((pymunk.Vec2d(x, y) - base).length for x in (bb.left, bb.right) for y in (bb.bottom, bb.top))
-            reach = (math.hypot(vx, vy) + w * lever + (vj if axis == 3 else vp)) * T + _REACH_MARGIN
-            if shape.point_query(centre).distance - radius <= reach:
+        # An element's corners lie r_v from the centre at rest; pushed out along its groove, further.
+        radius = max((b.position - centre).length for b in self.elements) - self._rest + self._vertex_radius
+        ends = self._body_ends()
+        bx, by, th = self._stage_pose
+        c, s = math.cos(th), math.sin(th)
+        for verts, body, axis in self._parts:
+            ex, ey = ends[body]
+            world = [(ex + c * x - s * y, ey + s * x + c * y) for x, y in verts]
+            v_axis = vj if axis == 3 else vp
+            # Turning about the stage while the part moves out along its axis: the lever grows by that travel.
+            lever = max(math.hypot(x - bx, y - by) for x, y in world) + v_axis * T
+            reach = (math.hypot(vx, vy) + w * lever + v_axis) * T + _REACH_MARGIN
+            if _distance_outside(centre.x, centre.y, world) - radius <= reach:
                 return False
         return True
 
-    def _place_exactly(self) -> None:
-        """Put the stage, jaws and plunger where the actuators have them; the next pymunk step places them again."""
+    def _body_ends(self) -> tuple[tuple[float, float], ...]:
+        """Where the actuators have the stage, the left and right jaws and the plunger (internal)."""
         bx, by, th = self._stage_pose
         c, s = math.cos(th), math.sin(th)
         gap, pos = self._jaw_gap, self._plunger_pos
-        ends = ((bx, by), (bx - s * gap, by + c * gap), (bx + s * gap, by - c * gap), (bx + c * pos, by + s * pos))
-        for body, end in zip(self._kinematic, ends):
+        return ((bx, by), (bx - s * gap, by + c * gap), (bx + s * gap, by - c * gap), (bx + c * pos, by + s * pos))
+
+    def _place_exactly(self) -> None:
+        """Put the stage, jaws and plunger where the actuators have them; the next pymunk step places them again."""
+        th = self._stage_pose[2]
+        for body, end in zip(self._kinematic, self._body_ends()):
             body.position = end
             body.angle = th
         self._placed = [None] * 4
@@ -670,6 +684,21 @@ class Plant:
             plunger_contact=bool(self._touching(self.plunger)),
             velocity=Command(vx * VELOCITY, vy * VELOCITY, w / TIME, vj * VELOCITY, vp * VELOCITY),
         )
+
+
+def _distance_outside(px: float, py: float, poly: list[tuple[float, float]]) -> float:
+    """Distance from a point to a convex polygon, 0 inside it."""
+    n = len(poly)
+    inside, best = True, math.inf
+    area = sum(poly[i][0] * poly[(i + 1) % n][1] - poly[(i + 1) % n][0] * poly[i][1] for i in range(n))
+    for i in range(n):
+        (ax, ay), (bx, by) = poly[i], poly[(i + 1) % n]
+        ex, ey = bx - ax, by - ay
+        if (ex * (py - ay) - ey * (px - ax)) * area < 0.0:
+            inside = False
+        t = min(max(((px - ax) * ex + (py - ay) * ey) / (ex * ex + ey * ey), 0.0), 1.0)
+        best = min(best, math.hypot(px - ax - t * ex, py - ay - t * ey))
+    return 0.0 if inside else best
 
 
 def snapshot(plant: Plant, scene: SceneConfig) -> Scene:

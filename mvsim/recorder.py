@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import logging
 import os
 import struct
 from dataclasses import dataclass, field
@@ -39,6 +40,8 @@ from mcap.writer import CompressionType, Writer
 from mvsim.fields import state_schema
 from mvsim.interrupt import critical
 from mvsim.sensor import Exposure, FrameSource
+
+log = logging.getLogger("mvsim")
 
 FLUSH_INTERVAL = 1.0  # s of simulated time between flushes to disk
 PART = ".part"
@@ -61,6 +64,7 @@ EXPOSURE_SCHEMA = {
                 "sensor": {"type": ["object", "null"], "description": "mvsim.config.SensorConfig of a photon sensor"},
                 "illumination": {"type": ["object", "null"], "description": "mvsim.config.IlluminationConfig"},
                 "bank_seed": {"type": "integer", "description": "seed of the noise bank"},
+                "numpy": {"type": "string", "description": "the NumPy that drew it"},
             },
         },
         "draws": {"type": "array", "items": {"type": "array", "items": {"type": "integer"}}, "description": "[offset into the bank, sign] per noise term"},
@@ -382,6 +386,9 @@ def read_frames(path: Path, indices: list[int] | None = None, scan: Scan | None 
             key = json.dumps(d["exposure"], sort_keys=True)
             if key not in exposures:
                 exposures[key] = Exposure.from_json(d["exposure"])
+                if d["exposure"].get("numpy") != np.__version__:
+                    log.warning(f"{Path(path).name}: recorded with NumPy {d['exposure'].get('numpy')}, read with {np.__version__}: "
+                                "the noisy frames are re-created from a noise bank this NumPy may draw differently")
             radiance = np.frombuffer(img.data, dtype="<f4").reshape(img.height, img.step // 4)[:, : img.width]
             frame = exposures[key].expose(radiance, [tuple(x) for x in d["draws"]])
         yield message.log_time / 1e9, i, frame

@@ -208,7 +208,10 @@ def _load_config(run_dir: Path) -> tuple[dict | None, DictConfig | None, str | N
         cfg = OmegaConf.merge(schema, OmegaConf.create(data))
     except OmegaConfBaseException as exc:
         return None, None, f"broken .hydra/config.yaml ({getattr(exc, 'full_key', None) or type(exc).__name__}: wrong type)"
-    return OmegaConf.to_container(cfg, resolve=True, enum_to_str=True), cfg, None
+    try:
+        return OmegaConf.to_container(cfg, resolve=True, enum_to_str=True), cfg, None
+    except OmegaConfBaseException as exc:  # an interpolation that only Hydra's run could resolve, or none can
+        return None, None, f"broken .hydra/config.yaml ({getattr(exc, 'full_key', None) or type(exc).__name__}: cannot be resolved)"
 
 
 def _metrics_problem(metrics: Any) -> str | None:

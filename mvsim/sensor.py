@@ -159,6 +159,8 @@ class Exposure:
             "sensor": None if self.sensor is None else dataclasses.asdict(self.sensor),
             "illumination": None if self.illumination is None else dataclasses.asdict(self.illumination),
             "bank_seed": self.bank_seed,
+            # NumPy keeps a seed's stream within a release, not across them: a reader on another one may draw another bank.
+            "numpy": np.__version__,
         }
 
     @classmethod

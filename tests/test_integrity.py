@@ -518,7 +518,8 @@ def test_a_run_config_read_without_omegaconf_is_the_one_omegaconf_merges(compose
     assert problem is None and judged is None  # the plain path took it
     assert plain == expected
     assert runs.inspect(tmp_path).cfg.sample_hz == cfg.sample_hz
-    for line, broken in ((r"^sample_hz: .*$", "sample_hz: fast"), (r"^seed: .*$", "seed: 0\nnot_a_key: 1")):
+    for line, broken in ((r"^sample_hz: .*$", "sample_hz: fast"), (r"^seed: .*$", "seed: 0\nnot_a_key: 1"), (r"^label: .*$", "label: ${nope}")):
         path.write_text(re.sub(line, broken, OmegaConf.to_yaml(cfg), count=1, flags=re.M))
         plain, _, problem = runs._load_config(tmp_path)
-        assert plain is None and problem.startswith("broken .hydra/config.yaml"), (why, problem)
+        assert plain is None and problem.startswith("broken .hydra/config.yaml"), (broken, problem)
+        assert runs.inspect(tmp_path).status == "broken"

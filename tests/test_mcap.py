@@ -101,17 +101,19 @@ def test_the_shipped_foxglove_layout_is_current_and_names_recorded_topics(run):
     assert used == topics
 
 
+@pytest.mark.parametrize("every", [1, 3])
 @pytest.mark.parametrize("overrides", [["camera.noise_std=2"], ["camera=microscope"]], ids=["gaussian", "photon"])
-def test_a_noisy_run_is_stored_as_radiance_and_read_back_to_the_same_bytes(overrides, config, tmp_path):
-    """The frames the loop measured, read back from images.mcap (readers, API, playback): equal to the
-    bit, from the radiance and the noise draws, at a fraction of the noisy frames' size."""
+def test_a_noisy_run_is_stored_as_radiance_and_read_back_to_the_same_bytes(overrides, every, config, tmp_path):
+    """The frames the loop measured, read back from images.mcap by read_frames (which the API,
+    playback and the report read through): equal to the bit, from the radiance and the noise
+    draws, every frame or every third, at a fraction of the noisy frames' size."""
     from mvsim import vbfm
     from mvsim.episode import Loop, episode_stages
     from mvsim.recorder import RADIANCE_TOPIC, Recorder, read_frames
     from mvsim.config import Stage
 
     cfg = config(*overrides)
-    recorder = Recorder(tmp_path, 1)
+    recorder = Recorder(tmp_path, every)
     loop = Loop(cfg, vbfm.PAPER, recorder)
     seen, render = [], loop.render_frame
     loop.render_frame = lambda: seen.append(render().copy()) or seen[-1]
@@ -120,8 +122,9 @@ def test_a_noisy_run_is_stored_as_radiance_and_read_back_to_the_same_bytes(overr
     _, channels = _schema(tmp_path / "images.mcap")
     assert RADIANCE_TOPIC in channels
     back = [frame for _, _, frame in read_frames(tmp_path / "images.mcap")]
-    assert len(back) == len(seen) > 10
-    assert all(np.array_equal(a, b) for a, b in zip(seen, back))
+    seen_kept = seen[::every]
+    assert len(back) == len(seen_kept) > 3
+    assert all(np.array_equal(a, b) for a, b in zip(seen_kept, back))
     # Noise: no two frames alike, and a noisy mono8 frame (~1 MB) is not what is stored.
     assert not np.array_equal(seen[0], seen[1])
-    assert (tmp_path / "images.mcap").stat().st_size < 0.15 * len(seen) * seen[0].nbytes
+    assert (tmp_path / "images.mcap").stat().st_size < 0.15 * len(seen_kept) * seen[0].nbytes

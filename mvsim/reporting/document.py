@@ -439,7 +439,7 @@ def write_pdf(doc: Document, path: Path) -> int:
     from matplotlib.backends.backend_pdf import PdfPages
 
     tmp = path.with_name(f".{path.name}.tmp")
-    # The built-in fonts hold Latin-1 only (WinAnsi): a document with any other character embeds DejaVu Sans.
+    # The built-in fonts hold WinAnsi (cp1252) only: a document with any other character embeds DejaVu Sans.
     core = all(_latin1(t) for t in _texts(doc))
     style = {"pdf.use14corefonts": True, "font.family": "sans-serif", "font.sans-serif": ["Helvetica"]} if core else {}
     with matplotlib.rc_context(style), PdfPages(tmp, metadata={"Title": doc.title, "Creator": "mvsim"}) as pdf:
