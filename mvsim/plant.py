@@ -280,10 +280,8 @@ class Plant:
         move is then exact.
         """
         dt = self._dt
-        bx, by, th = self._stage_pose
-        c, s = math.cos(th), math.sin(th)
-        gap, pos = self._jaw_gap, self._plunger_pos
-        ends = ((bx, by), (bx - s * gap, by + c * gap), (bx + s * gap, by - c * gap), (bx + c * pos, by + s * pos))
+        th = self._stage_pose[2]
+        ends = self._body_ends()
         now, then = self._body_velocities(actual), self._body_velocities(nxt)
         for i, body in enumerate(self._kinematic):
             v = then[i]

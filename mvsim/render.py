@@ -130,11 +130,6 @@ class Renderer:
         return cls(tuple(cfg.resolution), background, noise, cfg.blur_sigma, rng, cfg.sensor, cfg.illumination)
 
     @property
-    def radiance(self) -> np.ndarray:
-        """The last frame before exposure: grey levels as drawn, float32 (h, w); overwritten by the next frame."""
-        return self._canvas
-
-    @property
     def source(self) -> FrameSource | None:
         """What the last frame is made from, valid until the next frame (None: it is its radiance rounded)."""
         return None if self.exposure.identity else FrameSource(self.exposure, self._canvas, self.draws)
