@@ -517,6 +517,11 @@ def test_a_run_config_read_without_omegaconf_is_the_one_omegaconf_merges(compose
     plain, judged, problem = runs._load_config(tmp_path)
     assert problem is None and judged is None  # the plain path took it
     assert plain == expected
+    # A float written as an int (another writer, a hand edit) is stored as OmegaConf stores it: a float.
+    path.write_text(re.sub(r"^sample_hz: (\d+)\.0$", r"sample_hz: \1", OmegaConf.to_yaml(cfg), count=1, flags=re.M))
+    assert "sample_hz: 30.0" not in path.read_text()
+    plain, judged, _ = runs._load_config(tmp_path)
+    assert judged is None and plain == expected and type(plain["sample_hz"]) is float
     assert runs.inspect(tmp_path).cfg.sample_hz == cfg.sample_hz
     for line, broken in ((r"^sample_hz: .*$", "sample_hz: fast"), (r"^seed: .*$", "seed: 0\nnot_a_key: 1"), (r"^label: .*$", "label: ${nope}")):
         path.write_text(re.sub(line, broken, OmegaConf.to_yaml(cfg), count=1, flags=re.M))
