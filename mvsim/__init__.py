@@ -6,7 +6,7 @@ The Python API (:mod:`mvsim.api`): ``mvsim.run(overrides, out)``, ``mvsim.load(r
 
 __version__ = "0.1.0"
 
-_API = ("run", "load", "find", "report", "compose", "Run")
+_API = ("run", "load", "find", "report", "compose", "configure", "generate_images", "gains", "experiments", "Run")
 __all__ = list(_API)
 
 

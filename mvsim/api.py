@@ -19,6 +19,7 @@ goes to the ``mvsim`` logger, which the command line shows and writes to
 from __future__ import annotations
 
 import datetime as _dt
+import functools
 import logging
 import secrets
 from dataclasses import dataclass, field
@@ -90,6 +91,21 @@ class Run:
             yield t, image
 
 
+    def recording(self):
+        """The frames with the state beside each (:class:`mvsim.playback.Recording`): frame N, or all in order."""
+        from mvsim.playback import Recording
+
+        return Recording(self.path)
+
+    @property
+    def calibration(self):
+        """The run's ``calibration.json`` (:class:`mvsim.vbfm.Calibration`), or None."""
+        from mvsim import vbfm
+
+        path = self.path / "calibration.json"
+        return vbfm.load(path) if path.is_file() else None
+
+
 def load(run_dir: str | Path) -> Run:
     """The run in ``run_dir`` (never raises for a broken or partial run: see ``status``)."""
     info = runs_api.inspect(Path(run_dir))
@@ -114,8 +130,7 @@ def find(dirs: Sequence[str | Path]) -> list[Run]:
     return [_from_info(i) for i in runs_api.find([Path(d) for d in dirs])]
 
 
-def compose(overrides: Sequence[str] | None = None):
-    """The app's config composed with ``overrides`` as ``mvsim`` would (a DictConfig, without ``hydra``)."""
+def _hydra_compose(overrides: list[str]):
     from hydra import compose as hydra_compose, initialize_config_module
     from hydra.core.global_hydra import GlobalHydra
 
@@ -123,18 +138,137 @@ def compose(overrides: Sequence[str] | None = None):
 
     register_configs()
     if GlobalHydra.instance().is_initialized():
-        return hydra_compose(config_name="config", overrides=list(overrides or []))
+        return hydra_compose(config_name="config", overrides=overrides)
     with initialize_config_module(config_module="mvsim.conf", version_base="1.3"):
-        return hydra_compose(config_name="config", overrides=list(overrides or []))
+        return hydra_compose(config_name="config", overrides=overrides)
 
 
-def default_run_dir(root: str | Path = "outputs") -> Path:
-    """A fresh run directory name like the command line's: ``outputs/api/DATE/TIME-UID``."""
+@functools.lru_cache(maxsize=1)
+def _groups() -> frozenset[str]:
+    """Every config group of ``mvsim.conf`` (``camera``, ``controller/force``, ...), from its package data."""
+    from importlib import resources
+
+    root = resources.files("mvsim.conf")
+    out: set[str] = set()
+
+    def walk(node, prefix: str) -> None:
+        for child in node.iterdir():
+            if child.is_dir() and not child.name.startswith("_"):
+                out.add(prefix + child.name)
+                walk(child, prefix + child.name + "/")
+
+    walk(root, "")
+    return frozenset(out | {"hydra/launcher", "hydra/sweeper", "hydra/job_logging"})
+
+
+@functools.lru_cache(maxsize=16)
+def _composed_groups(choices: tuple[str, ...]):
+    return _hydra_compose(list(choices))
+
+
+def _split(overrides: list[str]):
+    """(group choices, value overrides) when Hydra would apply the values after composing the groups; None otherwise."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    parsed = OverridesParser.create().parse_overrides(overrides)
+    choices, values = [], []
+    for o in parsed:
+        key = o.key_or_group
+        if o.is_sweep_override() or key.startswith("hydra") or o.package is not None:
+            return None
+        if key in _groups():
+            choices.append(o.input_line)
+        elif o.is_add() or o.is_delete() or o.is_force_add():
+            return None
+        else:
+            values.append(o)
+    return tuple(choices), values
+
+
+def compose(overrides: Sequence[str] | None = None):
+    """The app's config composed with ``overrides`` as ``mvsim`` would (a DictConfig, without ``hydra``).
+
+    Composing the groups (``camera=microscope``, ``experiment=...``) is what takes
+    Hydra 0.3 s; it is done once per choice of groups, and value overrides are
+    applied to a copy the way Hydra applies them after composing (its own
+    function), so that the Image Generation Simulator answers within 0.1 s.
+    Anything else (``+key``, ``~key``, sweeps, ``hydra.*``) goes to Hydra whole.
+    """
+    import copy
+
+    from hydra._internal.config_loader_impl import ConfigLoaderImpl
+
+    overrides = list(overrides or [])
+    split = _split(overrides)
+    if split is None:
+        return _hydra_compose(overrides)
+    choices, values = split
+    cfg = copy.deepcopy(_composed_groups(choices))
+    # Hydra's own function, with its own messages: the command line's.
+    ConfigLoaderImpl._apply_overrides_to_config(values, cfg)
+    return cfg
+
+
+def configure(overrides: Sequence[str] | None = None):
+    """The typed, validated :class:`mvsim.config.Config` of ``overrides``, as ``mvsim`` would run it.
+
+    Raises
+    ------
+    mvsim.config.ConfigError
+        With the line ``mvsim`` prints after ``mvsim: error:``; ``key`` names the field.
+    """
+    import yaml
+    from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
+
+    from mvsim import cli
+    from mvsim.config import ConfigError
+
+    try:
+        return cli.build_config(compose(overrides))
+    except ConfigError:
+        raise
+    except (HydraException, OmegaConfBaseException, yaml.YAMLError) as exc:
+        key, sep, rule = cli._one_line(exc).partition(": ")
+        raise (ConfigError(key, rule) if sep else ConfigError("config", key)) from exc
+
+
+def default_run_dir(root: str | Path = "outputs", kind: str = "api") -> Path:
+    """A fresh run directory name like the command line's: ``outputs/KIND/DATE/TIME-UID``."""
     now = _dt.datetime.now()
-    return Path(root) / "api" / now.strftime("%Y-%m-%d") / f"{now.strftime('%H-%M-%S.%f')}-{secrets.token_hex(3)}"
+    return Path(root) / kind / now.strftime("%Y-%m-%d") / f"{now.strftime('%H-%M-%S.%f')}-{secrets.token_hex(3)}"
 
 
-def run(overrides: Sequence[str] | None = None, out: str | Path | None = None) -> Run:
+def generate_images(overrides: Sequence[str] | None = None):
+    """The Image Generation Simulator's views and resolutions (:class:`mvsim.preview.Preview`) of ``overrides``.
+
+    Validated as ``mvsim task=preview`` validates: bad input raises :class:`mvsim.config.ConfigError`.
+    """
+    from mvsim import preview as preview_task
+
+    return preview_task.compute(configure(["task=preview", *(overrides or [])]))
+
+
+def gains(config, stage: str):
+    """The gains (:class:`mvsim.config.PIDGains`) the ``stage`` controller of ``config`` runs with: its presets at ``config.sample_hz``, then its overrides."""
+    from mvsim.controllers import gains_for
+
+    return gains_for(getattr(config.controller, stage), config.sample_hz)
+
+
+def experiments() -> dict[str, str]:
+    """The shipped experiment files (``mvsim -m experiment=NAME``): name -> their first comment line."""
+    from importlib import resources
+
+    out = {}
+    for f in sorted(resources.files("mvsim.conf").joinpath("experiment").iterdir(), key=lambda f: f.name):
+        if f.name.endswith(".yaml"):
+            lines = [ln[1:].strip() for ln in f.read_text().splitlines() if ln.startswith("#") and "@package" not in ln]
+            out[f.name[:-5]] = lines[0] if lines else ""
+    return out
+
+
+def run(overrides: Sequence[str] | None = None, out: str | Path | None = None, watch=None) -> Run:
     """Run one job of ``mvsim`` with ``overrides`` into ``out`` and return it.
 
     Parameters
@@ -144,6 +278,10 @@ def run(overrides: Sequence[str] | None = None, out: str | Path | None = None) -
         one job: sweeps (``a=1,2``) belong to ``mvsim -m``.
     out : path, optional
         The run directory; a new one below ``outputs/api/`` by default.
+    watch : callable, optional
+        ``watch(frame, record, phase)`` after each control period is measured: the
+        frame, the state record written for it, and ``"calibration"`` while an
+        episode calibrates first (None after). It cannot change the run.
 
     Returns
     -------
@@ -157,7 +295,9 @@ def run(overrides: Sequence[str] | None = None, out: str | Path | None = None) -
     cfg = compose(overrides)
     cli.build_config(cfg)  # bad input raises here, before a directory is made
     run_dir = Path(out) if out is not None else default_run_dir()
-    cli.execute(cfg, run_dir, None, False, on_claim=lambda d: _write_hydra_files(d, cfg, overrides))
+    from mvsim.tasks import Progress
+
+    cli.execute(cfg, run_dir, None, False, on_claim=lambda d: _write_hydra_files(d, cfg, overrides), progress=Progress(watcher=watch))
     return load(run_dir)
 
 

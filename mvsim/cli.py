@@ -100,17 +100,18 @@ def _app(cfg: DictConfig) -> None:
             raise
 
 
-def execute(cfg: DictConfig, run_dir: Path, job: int | None, multirun: bool, on_claim: Callable[[Path], None] | None = None) -> None:
+def execute(cfg: DictConfig, run_dir: Path, job: int | None, multirun: bool, on_claim: Callable[[Path], None] | None = None, progress: tasks.Progress | None = None) -> None:
     """Claim ``run_dir``, run the task, and leave status.json saying how it ended.
 
     What the run says goes to the ``mvsim`` logger; a sweep's job prefixes it with its number.
     ``on_claim(run_dir)`` runs once the directory is this run's (the API writes ``.hydra/`` there).
+    ``progress`` follows the run (a new one by default; the app passes one with a watcher).
     """
     tag = _JobTag(job) if multirun else None
     if tag is not None:
         log.addFilter(tag)
     try:
-        _execute(cfg, Path(run_dir), job, multirun, on_claim)
+        _execute(cfg, Path(run_dir), job, multirun, on_claim, progress or tasks.Progress())
     finally:
         if tag is not None:
             log.removeFilter(tag)
@@ -145,7 +146,7 @@ def _progress_bar(tracker: tasks.Progress):
     return bar
 
 
-def _execute(cfg: DictConfig, run_dir: Path, job: int | None, multirun: bool, on_claim: Callable[[Path], None] | None) -> None:
+def _execute(cfg: DictConfig, run_dir: Path, job: int | None, multirun: bool, on_claim: Callable[[Path], None] | None, tracker: tasks.Progress) -> None:
     digest = rundir.config_digest(sweep.task_config(cfg))
     claim = sweep.session["claims"].pop(str(run_dir.resolve()), None)
     if claim is None:
@@ -156,7 +157,6 @@ def _execute(cfg: DictConfig, run_dir: Path, job: int | None, multirun: bool, on
     if on_claim is not None:
         on_claim(run_dir)
     log.info(f"run directory: {run_dir}")
-    tracker = tasks.Progress()
     bar = None if multirun else _progress_bar(tracker)
     if bar is None:
         _run_task(cfg, run_dir, job, digest, tracker)
@@ -184,7 +184,7 @@ def _run_task(cfg: DictConfig, run_dir: Path, job: int | None, digest: str, trac
                 raise
             except interrupt.Interrupted as exc:
                 reason = f"{exc} at t = {tracker.t:.3f} s" if tracker.t is not None else str(exc)
-                write_json_atomic(run_dir / "metrics.json", {"completed": False, "failed_stage": tracker.stage, "failure": reason})
+                write_json_atomic(run_dir / "metrics.json", {"completed": False, "failed_stage": tracker.phase or tracker.stage, "failure": reason})
                 rundir.finish(run_dir, Status.interrupted, digest, job, exc.exit_code, reason, tracker.t)
                 raise
             except OSError as exc:

@@ -53,7 +53,7 @@ class Loop:
 
     def __init__(self, cfg: Config, calibration: Calibration | None, recorder: Memory, progress: Any = None):
         self.cfg = cfg
-        self.progress = progress  # a tasks.Progress (or anything with update(t, stage)): how far the run has got
+        self.progress = progress  # a tasks.Progress: how far the run has got, and who watches it
         self.hz = cfg.sample_hz
         self.period = 1.0 / cfg.sample_hz
         self.plant = Plant(cfg.gripper, cfg.object, cfg.sample_hz, cfg.physics.max_step, component_rng(cfg.seed, "plant"))
@@ -116,6 +116,8 @@ class Loop:
             if fault is not None:
                 record["fault"] = fault
             self.recorder.state(record)
+            if self.progress is not None:
+                self.progress.observe(frame, record)
             self.plant.step(step.command)
             if step.done:
                 return

@@ -19,12 +19,13 @@ from __future__ import annotations
 import math
 import sys
 from pathlib import Path
+from typing import Iterator
 
 import cv2
 import numpy as np
 
 from mvsim.cmdline import EXIT_FAILED, EXIT_INPUT, Parser, os_error
-from mvsim.recorder import Scan, image_file, read_frames, read_state, state_file
+from mvsim.recorder import IMAGE_TOPIC, RADIANCE_TOPIC, Scan, image_file, read_frames, read_state, state_file
 from mvsim.runio import write_bytes_atomic
 
 VIDEO_FORMATS = {".mp4": "H.264", ".webm": "VP9", ".gif": "GIF"}
@@ -158,19 +159,51 @@ def _state(path: Path | None):
     return read_state(path) if path is not None else pd.DataFrame()
 
 
+class Recording:
+    """A run's recorded frames with the state beside each: what playback shows.
+
+    Parameters
+    ----------
+    run_dir : Path
+        A run directory with ``images.mcap`` (or its ``.part``); PlaybackError without.
+    """
+
+    def __init__(self, run_dir: Path):
+        self.images, states = _sources(Path(run_dir))
+        self.state = _state(states)
+
+    def count(self) -> int:
+        """How many frames the recording holds (as far as it is readable)."""
+        scan = Scan(self.images)
+        return sum(1 for _ in scan.iter_topics((IMAGE_TOPIC, RADIANCE_TOPIC)))
+
+    def record(self, t: float) -> dict:
+        """The state record logged with the frame taken at ``t`` (s)."""
+        return _state_at(self.state, t)
+
+    def frame(self, index: int, overlay: bool = False) -> tuple[float, dict, np.ndarray]:
+        """(t in s, state record, annotated BGR image) of frame ``index``."""
+        scan = Scan(self.images)
+        for t, i, frame in read_frames(self.images, [index], scan):
+            record = self.record(t)
+            return t, record, annotate(frame, record, i, overlay)
+        n = scan.messages
+        partial = f" ({scan.problem})" if scan.problem else ""
+        raise PlaybackError(f"frame {index} is not in the recording: valid frames are 0 to {n - 1}{partial}" if n else f"{self.images} holds no frames{partial}")
+
+    def __iter__(self) -> Iterator[tuple[float, int, dict, np.ndarray]]:
+        """Yield (t in s, index, state record, mono8 frame) in recording order."""
+        for t, i, frame in read_frames(self.images):
+            yield t, i, self.record(t), frame
+
+
 def write_frame(run_dir: Path, index: int, out: Path, overlay: bool = False) -> Path:
-    images, states = _sources(run_dir)
-    state = _state(states)
-    scan = Scan(images)
-    for t, i, frame in read_frames(images, [index], scan):
-        ok, png = cv2.imencode(".png", annotate(frame, _state_at(state, t), i, overlay))
-        if not ok:
-            raise RuntimeError("PNG encoding failed")
-        write_bytes_atomic(out, png.tobytes())
-        return out
-    n = scan.messages
-    partial = f" ({scan.problem})" if scan.problem else ""
-    raise PlaybackError(f"frame {index} is not in the recording: valid frames are 0 to {n - 1}{partial}" if n else f"{images} holds no frames{partial}")
+    _, _, img = Recording(run_dir).frame(index, overlay)
+    ok, png = cv2.imencode(".png", img)
+    if not ok:
+        raise RuntimeError("PNG encoding failed")
+    write_bytes_atomic(out, png.tobytes())
+    return out
 
 
 def _ffmpeg_writer(path: Path, size: tuple[int, int], fps: float):

@@ -7,6 +7,7 @@ views with their annotations; ``run`` is the ``task=preview`` job.
 from __future__ import annotations
 
 import logging
+from dataclasses import dataclass
 from pathlib import Path
 
 import cv2
@@ -101,8 +102,33 @@ def preview_image(frames: tuple[np.ndarray, np.ndarray], before: Camera, after: 
     return np.hstack([panels[0], gap, panels[1]])
 
 
-def run(cfg: Config, out_dir: Path) -> dict:
-    """Write ``preview.png`` and ``metrics.json`` into ``out_dir``; print the table."""
+@dataclass
+class Preview:
+    """What the Image Generation Simulator shows for one config.
+
+    Attributes
+    ----------
+    table : dict
+        :func:`resolution_table` plus ``fits_zoomed_view``.
+    problem : str or None
+        Why the zoomed view does not suit the closed loop (None: it does).
+    frames : tuple of ndarray
+        The initial and the zoomed view (mono8), as the camera renders them.
+    image : ndarray
+        Both views side by side with their annotations (BGR).
+    config : Config
+        The config they show.
+    """
+
+    table: dict
+    problem: str | None
+    frames: tuple[np.ndarray, np.ndarray]
+    image: np.ndarray
+    config: Config
+
+
+def compute(cfg: Config) -> Preview:
+    """Render both views of ``cfg`` and measure what they resolve."""
     before, after = cameras(cfg)
     table = resolution_table(before, after, cfg.object.stiffness)
     problem = zoomed_view_problem(cfg)
@@ -112,13 +138,19 @@ def run(cfg: Config, out_dir: Path) -> dict:
         renderer.render(initial_scene(cfg.gripper, cfg.object, cfg.scene), before),
         renderer.render(initial_scene(cfg.gripper, cfg.object, cfg.scene, aligned_pose(cfg.gripper, cfg.object)), after),
     )
-    ok, png = cv2.imencode(".png", preview_image(frames, before, after, table))
+    return Preview(table, problem, frames, preview_image(frames, before, after, table), cfg)
+
+
+def run(cfg: Config, out_dir: Path) -> dict:
+    """Write ``preview.png`` and ``metrics.json`` into ``out_dir``; print the table."""
+    p = compute(cfg)
+    ok, png = cv2.imencode(".png", p.image)
     if not ok:
         raise RuntimeError("PNG encoding failed")
     write_bytes_atomic(out_dir / "preview.png", png.tobytes())
-    write_json_atomic(out_dir / "metrics.json", {"preview": table})
-    log.info(format_table(table))
-    if problem is not None:
-        log.warning(f"warning: {problem}: this zoom does not suit the closed loop")
+    write_json_atomic(out_dir / "metrics.json", {"preview": p.table})
+    log.info(format_table(p.table))
+    if p.problem is not None:
+        log.warning(f"warning: {p.problem}: this zoom does not suit the closed loop")
     log.info(f"wrote {out_dir / 'preview.png'}")
-    return table
+    return p.table

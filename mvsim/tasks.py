@@ -6,12 +6,13 @@ files into the run directory: complete or absent.
 
 from __future__ import annotations
 
-import logging
+import contextlib
 import dataclasses
+import logging
 from dataclasses import dataclass
 import json
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Iterator
 
 import numpy as np
 from omegaconf import OmegaConf
@@ -38,17 +39,37 @@ log = logging.getLogger("mvsim")  # what a run says: the command line shows it a
 class Progress:
     """How far a run has got: the last control period's simulated time (s) and stage.
 
-    ``listener(t, stage)``, if given, hears every period (the command line's progress bar).
+    ``phase`` is ``"calibration"`` while an episode calibrates before its own stages.
+    ``listener(t, label)``, if given, hears every period as it starts (the command
+    line's progress bar; the label is the stage, after the phase if there is one).
+    ``watcher(frame, record, phase)``, if given, sees every period once it is
+    measured: the frame and the state record written for it (the app's live view).
+    Neither can change the run: they get the period after its command is computed.
     """
 
     t: float | None = None
     stage: str | None = None
     listener: Callable[[float, str], None] | None = None
+    watcher: Callable[[np.ndarray, dict, str | None], None] | None = None
+    phase: str | None = None
 
     def update(self, t: float, stage: str) -> None:
         self.t, self.stage = t, stage
         if self.listener is not None:
-            self.listener(t, stage)
+            self.listener(t, stage if self.phase is None else f"{self.phase}: {stage}")
+
+    def observe(self, frame: np.ndarray, record: dict) -> None:
+        if self.watcher is not None:
+            self.watcher(frame, record, self.phase)
+
+    @contextlib.contextmanager
+    def within(self, phase: str) -> Iterator[None]:
+        """Label the periods run inside the block with ``phase``."""
+        self.phase = phase
+        try:
+            yield
+        finally:
+            self.phase = None
 
 
 # -- calibration ---------------------------------------------------------------------------------
@@ -130,7 +151,11 @@ def episode_calibration(cfg: Config, out_dir: Path, progress: Progress | None = 
     if spec == "paper":
         return vbfm.PAPER
     if spec == "auto":
-        cal, _, _ = calibrate(cfg, auto=True, progress=progress)
+        if progress is None:
+            cal, _, _ = calibrate(cfg, auto=True)
+        else:
+            with progress.within("calibration"):
+                cal, _, _ = calibrate(cfg, auto=True, progress=progress)
         write_json_atomic(out_dir / "calibration.json", cal.summary())
         return cal
     return vbfm.load(Path(spec))

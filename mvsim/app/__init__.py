@@ -1,0 +1,65 @@
+"""``mvsim-app``: the paper's Image Generation Simulator and main app (Sec. 4, Fig. 14-21) in the browser.
+
+    mvsim-app [--port 8080] [--host 127.0.0.1] [--out outputs] [--reports reports/app] [--configs configs]
+
+Pages: ``/`` the main app (parameters, controllers, simulation with a lamp
+per stage and the debug switches, playback, calibration, results),
+``/preview`` the Image Generation Simulator, ``/sweeps`` the experiments.
+Built on NiceGUI; every number comes from the Python API (:mod:`mvsim.api`),
+and runs are ordinary run directories below ``--out`` (``app/DATE/TIME-UID``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+def build(out: Path, reports: Path, configs: Path) -> None:
+    """Register the pages (each browser tab gets its own page objects and runs)."""
+    import matplotlib
+
+    matplotlib.use("Agg")  # figures are drawn into PNGs, in worker threads
+    from nicegui import app, ui
+
+    from mvsim.app import main_page, preview_page, sweeps_page
+
+    reports.mkdir(parents=True, exist_ok=True)
+    app.add_static_files("/reports", str(reports))
+
+    @ui.page("/", title="mvsim")
+    def _main() -> None:
+        main_page.page(out, configs)
+
+    @ui.page("/preview", title="mvsim: Image Generation Simulator")
+    def _preview() -> None:
+        preview_page.page(configs)
+
+    @ui.page("/sweeps", title="mvsim: sweeps")
+    def _sweeps() -> None:
+        sweeps_page.page(out, reports)
+
+
+def run_app() -> None:
+    """Entry point of the ``mvsim-app`` command."""
+    sys.exit(main(sys.argv[1:]))
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="mvsim-app", description=__doc__.splitlines()[0])
+    parser.add_argument("--port", type=int, default=8080, help="port to serve on (default 8080)")
+    parser.add_argument("--host", default="127.0.0.1", help="address to serve on (default 127.0.0.1: this machine only)")
+    parser.add_argument("--out", type=Path, default=Path("outputs"), help="where runs and sweeps started in the app go (default outputs)")
+    parser.add_argument("--reports", type=Path, default=Path("reports/app"), help="where sweep reports go (default reports/app)")
+    parser.add_argument("--configs", type=Path, default=Path("configs"), help="where saved configs go (default configs)")
+    args = parser.parse_args(argv)
+    try:
+        from nicegui import ui
+    except ImportError:
+        print("mvsim-app: error: the app needs its extra: pip install 'mvsim[app]'", file=sys.stderr)
+        return 2
+    build(args.out.resolve(), args.reports.resolve(), args.configs.resolve())
+    print(f"mvsim-app: serving on http://{args.host}:{args.port}/  (Ctrl-C stops it)", flush=True)
+    ui.run(host=args.host, port=args.port, reload=False, show=False, title="mvsim", show_welcome_message=False, reconnect_timeout=10.0)
+    return 0

@@ -1,0 +1,3 @@
+from mvsim.app import run_app
+
+run_app()

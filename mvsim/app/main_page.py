@@ -1,0 +1,143 @@
+"""The main app (paper Sec. 4, Fig. 15-21): parameters, controllers, simulation and debug, playback, calibration, results.
+
+One :class:`MainPage` per browser tab: its form, its runs, its calibration.
+The parameters are the config groups' (camera, gripper, actuators, object,
+controllers per stage, force, hold, release); every edit is composed and
+validated as ``mvsim`` would, and the gains shown are the ones the run will
+use (the presets at the sample frequency, unless typed in).
+"""
+
+from __future__ import annotations
+
+import shlex
+from pathlib import Path
+
+from nicegui import ui
+
+import mvsim
+from mvsim.app import params as P
+from mvsim.app.calibration_tab import CalibrationTab
+from mvsim.app.playback_tab import PlaybackTab
+from mvsim.app.results_tab import ResultsTab
+from mvsim.app.simulation_tab import SimulationTab
+from mvsim.app.widgets import LiveForm, header, testid
+from mvsim.config import ConfigError
+
+MODEL = [p for p in P.SCENE if p.key.startswith("object.") and p.index is None]
+INITIAL = [p for p in P.SCENE if p.key.startswith("gripper.") or (p.key == "object.position")]
+CAMERA = [p for p in P.SCENE if p.key.startswith("camera.")] + P.CAMERA_MORE + [
+    P.Param("camera_control.duration", "camera control duration", "s", 1, 0.05, 2, 0.05),
+]
+GAINS = {s: P.controller_params(s) for s in ("gripper", "jaw", "force")}
+SAMPLE_HZ = P.RUN[0]
+
+
+def _work(overrides: list[str]):
+    try:
+        return mvsim.configure(overrides), None, None
+    except ConfigError as exc:
+        return None, exc, None
+
+
+class MainPage:
+    def __init__(self, out: Path, configs: Path):
+        base = mvsim.configure([])
+        self.out, self.configs = out, configs
+        self.groups = [P.CAMERA, P.ACTUATOR, *P.controller_groups(base)]
+        params = MODEL + INITIAL + CAMERA + [p for g in GAINS.values() for p in g] + P.FORCE + P.RUN
+        self.form = P.Form(params, self.groups)
+        self.live = LiveForm(self.form, _work, self._configured, base)
+        self.simulation = SimulationTab(self)
+        self.playback = PlaybackTab(self)
+        self.calibration = CalibrationTab(self)
+        self.results = ResultsTab(self)
+
+    # -- what the other tabs use -------------------------------------------------------------------
+    @property
+    def config(self):
+        return self.live.config
+
+    def overrides(self) -> list[str]:
+        """The parameters as the command line's overrides (without the debug stop)."""
+        return self.live.overrides()
+
+    def new_run_dir(self) -> Path:
+        return mvsim.api.default_run_dir(self.out, "app")
+
+    def ran(self, run_dir: Path) -> None:
+        """A run of this page ended: playback and results show it."""
+        self.playback.open(run_dir)
+        self.results.open(run_dir)
+
+    # -- page ------------------------------------------------------------------------------------
+    def build(self) -> None:
+        header("/")
+        view = self.live.view
+        with ui.tabs().classes("w-full bg-slate-100") as tabs:
+            names = ["Model", "Initialization", "Camera", "Controllers", "Force, hold, release", "Simulation", "Playback", "Calibration", "Results"]
+            tab = {n: testid(ui.tab(n), f"tab-{n.split(',')[0].lower()}") for n in names}
+        self.tabs = tabs
+        with ui.tab_panels(tabs, value=tab["Simulation"]).classes("w-full"):
+            with ui.tab_panel(tab["Model"]):
+                with ui.row().classes("gap-6 items-start"):
+                    with ui.card().classes("w-[32rem]"):
+                        ui.label("Object (paper Eq. 6-8)").classes("text-lg font-bold")
+                        view.fields(MODEL)
+                    with ui.card().classes("w-[32rem]"):
+                        ui.label("Actuators").classes("text-lg font-bold")
+                        view.group(P.ACTUATOR)
+                        ui.label("ideal: first-order lag to the commanded velocity; piezo: stage and jaws with resonance, hysteresis and creep (conf/actuator/piezo.yaml)").classes("text-sm text-gray-600")
+            with ui.tab_panel(tab["Initialization"]):
+                with ui.card().classes("w-[32rem]"):
+                    ui.label("Initial positions").classes("text-lg font-bold")
+                    view.fields(INITIAL)
+            with ui.tab_panel(tab["Camera"]):
+                with ui.card().classes("w-[32rem]"):
+                    ui.label("Camera and camera control").classes("text-lg font-bold")
+                    view.group(P.CAMERA)
+                    view.fields(CAMERA)
+            with ui.tab_panel(tab["Controllers"]):
+                self._controllers()
+            with ui.tab_panel(tab["Force, hold, release"]):
+                with ui.card().classes("w-[32rem]"):
+                    ui.label("Force control, hold and release").classes("text-lg font-bold")
+                    view.fields(P.FORCE)
+            with ui.tab_panel(tab["Simulation"]):
+                self.simulation.build()
+            with ui.tab_panel(tab["Playback"]):
+                self.playback.build()
+            with ui.tab_panel(tab["Calibration"]):
+                self.calibration.build()
+            with ui.tab_panel(tab["Results"]):
+                self.results.build()
+        self.live.changed()
+
+    def _controllers(self) -> None:
+        view = self.live.view
+        with ui.card().classes("w-[32rem]"):
+            ui.label("Sample frequency").classes("text-lg font-bold")
+            view.field(SAMPLE_HZ)
+            ui.label("The gains follow the presets of each controller (10, 20, 30, 40 Hz, interpolated) "
+                     "until you type one in.").classes("text-sm text-gray-600")
+        with ui.row().classes("gap-6 items-start"):
+            for stage, group in zip(GAINS, self.groups[2:]):
+                with ui.card().classes("w-80"):
+                    ui.label({"gripper": "Gripper position", "jaw": "Jaw position", "force": "Force control (and hold)"}[stage]).classes("text-lg font-bold")
+                    view.group(group)
+                    view.fields(GAINS[stage])
+                    testid(ui.button("gains from the presets", on_click=lambda s=stage: self._presets(s)).props("flat dense"), f"presets-{stage}")
+
+    def _presets(self, stage: str) -> None:
+        for p in GAINS[stage]:
+            self.form.edited.pop(p.id, None)
+        self.live.changed()
+
+    def _configured(self, result) -> None:
+        self.simulation.summary(self.live.error)
+
+    def command(self, extra: list[str]) -> str:
+        return "mvsim " + " ".join(shlex.quote(o) for o in self.overrides() + extra)
+
+
+def page(out: Path, configs: Path) -> None:
+    MainPage(out, configs).build()

@@ -1,0 +1,130 @@
+"""The Playback tab: a run's recorded frames, one by number or played at a chosen speed.
+
+Each frame is drawn as ``mvsim-playback`` draws it (:class:`mvsim.playback.Recording`):
+its number, time and stage, the measured values beside the true ones, and,
+with the overlay, what the vision found. A single frame is sent as PNG (the
+exact pixels), played frames as JPEG.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from nicegui import run, ui
+
+import mvsim
+from mvsim.app.widgets import data_url, testid
+from mvsim.playback import PlaybackError, annotate
+
+if TYPE_CHECKING:
+    from mvsim.app.main_page import MainPage
+
+PLAY_FPS = 12.0  # frames a second shown while playing; frames in between are skipped, the time is kept
+SPEEDS = {"0.25x": 0.25, "0.5x": 0.5, "1x": 1.0, "2x": 2.0, "4x": 4.0}
+
+
+def _caption(index: int, record: dict) -> str:
+    def uN(key: str) -> str:
+        v = record.get(key)
+        return "-" if v is None or v != v else f"{v * 1e6:.2f} uN"
+
+    return f"frame {index}  t = {record.get('t', float('nan')):.3f} s  {record.get('stage', '?')}  measured {uN('measured.force')}  true {uN('true.contact_force')}"
+
+
+class PlaybackTab:
+    def __init__(self, page: "MainPage"):
+        self.page = page
+        self.recording = None
+        self.frames = None  # the iterator while playing
+        self.count = 0
+
+    def build(self) -> None:
+        with ui.row().classes("w-full items-end gap-4"):
+            self.dir = testid(ui.input("run directory").classes("w-[44rem]"), "playback-dir")
+            testid(ui.button("Open", on_click=lambda: self.open(Path(self.dir.value))), "playback-open")
+            self.info = testid(ui.label("").classes("text-sm"), "playback-info")
+        with ui.row().classes("w-full items-end gap-4"):
+            self.index = testid(ui.number("frame", value=0, min=0, step=1, format="%d").classes("w-28"), "playback-frame")
+            testid(ui.button("Show frame", on_click=self.show_frame), "playback-show")
+            self.overlay = testid(ui.switch("vision overlay", value=True), "playback-overlay")
+            self.speed = testid(ui.select(list(SPEEDS), value="1x", label="speed").classes("w-24"), "playback-speed")
+            self.play_button = testid(ui.button("Play", icon="play_arrow", on_click=self.toggle), "playback-play")
+        self.caption = testid(ui.label("").classes("font-mono"), "playback-caption")
+        self.image = testid(ui.image("").classes("w-[640px] border bg-gray-200"), "playback-image")
+        self.timer = ui.timer(1.0 / PLAY_FPS, self._tick, active=False)
+
+    def open(self, run_dir: Path) -> None:
+        self.stop()
+        self.dir.value = str(run_dir)
+        try:
+            self.recording = mvsim.load(run_dir).recording()
+        except PlaybackError as exc:
+            self.recording, self.info.text = None, str(exc)
+            return
+        self.count = self.recording.count()
+        state = self.recording.state
+        span = f", t = 0 to {state['t'].iloc[-1]:.2f} s" if "t" in state and len(state) else ""
+        self.info.text = f"{self.count} frames{span}"
+
+    async def show_frame(self) -> None:
+        self.stop()
+        if self.recording is None:
+            self.open(Path(self.dir.value))
+            if self.recording is None:
+                return
+        index = int(self.index.value or 0)
+        try:
+            t, record, img = await run.io_bound(self.recording.frame, index, bool(self.overlay.value))
+        except PlaybackError as exc:
+            self.caption.text = str(exc)
+            return
+        self.image.set_source(data_url(img, ".png"))
+        self.caption.text = _caption(index, record)
+
+    def toggle(self) -> None:
+        if self.frames is not None:
+            self.stop()
+            return
+        if self.recording is None:
+            self.open(Path(self.dir.value))
+            if self.recording is None:
+                return
+        self.frames = iter(self.recording)
+        self.t0_wall, self.t0_sim = time.monotonic(), None
+        self.play_button.text, self.play_button.icon = "Pause", "pause"
+        self.timer.activate()
+
+    def stop(self) -> None:
+        self.timer.deactivate()
+        self.frames = None
+        if hasattr(self, "play_button"):
+            self.play_button.text, self.play_button.icon = "Play", "play_arrow"
+
+    def _next(self, target: float | None):
+        """The last frame at or before simulated time ``target`` (the next one if None); None at the end."""
+        shown = None
+        for t, i, record, frame in self.frames:
+            shown = (t, i, record, frame)
+            if target is None or t >= target:
+                break
+        return shown
+
+    async def _tick(self) -> None:
+        if self.frames is None:
+            return
+        self.timer.deactivate()  # one frame at a time, however long reading it takes
+        speed = SPEEDS.get(self.speed.value, 1.0)
+        target = None if self.t0_sim is None else self.t0_sim + (time.monotonic() - self.t0_wall) * speed
+        shown = await run.io_bound(self._next, target)
+        if shown is None or self.frames is None:
+            self.stop()
+            return
+        t, i, record, frame = shown
+        if self.t0_sim is None:
+            self.t0_sim, self.t0_wall = t, time.monotonic()
+        self.image.set_source(data_url(annotate(frame, record, i, bool(self.overlay.value)), ".jpg", 80))
+        self.caption.text = _caption(i, record)
+        self.index.value = i
+        self.timer.activate()

@@ -1,0 +1,182 @@
+"""The Simulation tab: summary, Run and Cancel, a lamp per stage, the debug stops, the live frame.
+
+A lamp lights green once the episode has passed its stage (the next stage
+began, or the run ended after it), amber while the stage runs, red where it
+failed; the final state is read back from the run's ``metrics.json``, the
+same file every other command reads.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from nicegui import ui
+
+import mvsim
+from mvsim.app import params as P
+from mvsim.app.widgets import jpeg_url, testid
+from mvsim.app.worker import Job
+
+if TYPE_CHECKING:
+    from mvsim.app.main_page import MainPage
+
+LAMP = {"idle": "grey-5", "running": "amber-7", "passed": "green-6", "failed": "red-6"}
+
+
+class SimulationTab:
+    def __init__(self, page: "MainPage"):
+        self.page = page
+        self.job: Job | None = None
+        self.stop_after: str | None = None
+        self.switches: dict[str, ui.switch] = {}
+        self.lamps: dict[str, ui.icon] = {}
+        self.state = {s: "idle" for s in P.STAGES}
+
+    def build(self) -> None:
+        with ui.row().classes("w-full no-wrap items-start gap-6"):
+            with ui.column().classes("w-[34rem] shrink-0"):
+                with ui.card().classes("w-full"):
+                    ui.label("Run").classes("text-lg font-bold")
+                    self.page.live.view.fields(P.RUN[1:])
+                with ui.card().classes("w-full"):
+                    with ui.row().classes("w-full items-center"):
+                        ui.label("Stages").classes("text-lg font-bold")
+                        ui.space()
+                        ui.label("Debug: stop after").classes("text-sm text-gray-600")
+                    for stage in P.STAGES:
+                        with ui.row().classes("w-full items-center no-wrap"):
+                            self.lamps[stage] = testid(ui.icon("circle", color=LAMP["idle"], size="sm"), f"lamp-{stage}")
+                            self.lamps[stage].props('data-state="idle"')
+                            ui.label(P.STAGE_LABELS[stage]).classes("grow")
+                            self.switches[stage] = testid(ui.switch(on_change=lambda e, s=stage: self._stop(s, e.value)), f"stop-{stage}")
+                    with ui.row().classes("w-full items-center"):
+                        self.run_button = testid(ui.button("Run", icon="play_arrow", on_click=self.start), "run")
+                        self.cancel_button = testid(ui.button("Cancel", icon="stop", color="red", on_click=self.cancel).props("outline"), "cancel")
+                        self.cancel_button.disable()
+                    self.status = testid(ui.label("ready").classes("font-bold"), "status")
+                    self.progress = testid(ui.linear_progress(value=0, show_value=False).props("size=10px"), "progress")
+                with ui.card().classes("w-full"):
+                    ui.label("Summary").classes("text-lg font-bold")
+                    self.summary_box = testid(ui.markdown("").classes("text-sm"), "summary")
+                    self.config_error = testid(ui.label("").classes("text-red-700 font-bold"), "config-error")
+                    self.page.live.general = self.config_error
+            with ui.column().classes("grow"):
+                with ui.row().classes("items-center gap-8 text-lg"):
+                    ui.label("measured force")
+                    self.measured = testid(ui.label("-").classes("font-mono font-bold"), "measured-force")
+                    ui.label("true force")
+                    self.true = testid(ui.label("-").classes("font-mono font-bold"), "true-force")
+                    self.clock = testid(ui.label("").classes("font-mono"), "sim-time")
+                self.frame = testid(ui.image("").classes("w-[500px] h-[500px] border bg-gray-200"), "live-frame")
+                self.run_dir = testid(ui.label("").classes("text-sm font-mono break-all"), "run-dir")
+                self.log = ui.log(max_lines=200).classes("w-full h-48 text-xs")
+        self.timer = ui.timer(0.2, self.poll, active=False)
+
+    # -- debug -----------------------------------------------------------------------------------
+    def _stop(self, stage: str, on: bool) -> None:
+        if on:
+            self.stop_after = stage
+            for s, sw in self.switches.items():
+                if s != stage and sw.value:
+                    sw.value = False
+        elif self.stop_after == stage:
+            self.stop_after = None
+        self.summary(self.page.live.error)
+
+    def extra(self) -> list[str]:
+        return [f"stop_after={self.stop_after}"] if self.stop_after else []
+
+    # -- summary ---------------------------------------------------------------------------------
+    def summary(self, error) -> None:
+        c = self.page.config
+        if not hasattr(self, "summary_box"):
+            return
+        gains = {s: mvsim.gains(c, s) for s in ("gripper", "jaw", "force")}
+        lines = [
+            f"- camera **{self.page.form.choice['camera']}**: f {c.camera.focal_length * 1e3:.1f} mm, zoom to {c.camera.zoom.focal_length * 1e3:.1f} mm, "
+            f"{c.camera.resolution[0]} x {c.camera.resolution[1]} px of {c.camera.pixel_size * 1e6:.2f} um",
+            f"- object {c.object.diameter * 1e6:.0f} um, {c.object.stiffness:.4g} N/m; actuators **{self.page.form.choice['actuator']}**",
+            f"- sample frequency **{c.sample_hz:g} Hz**; calibration `{c.vbfm.calibration}`",
+            *(f"- {s}: **{getattr(c.controller, s).name}** kp {g.kp:.4g}, ki {g.ki:.4g}, kd {g.kd:.4g}" for s, g in gains.items()),
+            f"- reference force **{c.reference_force * 1e6:.1f} uN**, hold {c.hold.duration:g} s, release opening {c.release.opening * 1e6:.0f} um",
+            f"- stop after: **{P.STAGE_LABELS[self.stop_after] if self.stop_after else 'none (every stage)'}**",
+            "",
+            f"`{self.page.command(self.extra())}`",
+        ]
+        self.summary_box.content = "\n".join(lines)
+        if self.job is None or not self.job.running:
+            self.run_button.enable() if error is None else self.run_button.disable()
+
+    # -- running ---------------------------------------------------------------------------------
+    def _lamp(self, stage: str, state: str) -> None:
+        self.state[stage] = state
+        lamp = self.lamps[stage]
+        lamp.props(f'color={LAMP[state]} data-state="{state}"')
+
+    def start(self) -> None:
+        if self.page.live.error is not None or (self.job is not None and self.job.running):
+            return
+        for s in P.STAGES:
+            self._lamp(s, "idle")
+        run_dir = self.page.new_run_dir()
+        self.job = Job(self.page.overrides() + self.extra(), run_dir).start()
+        self.run_dir.text = f"run directory: {run_dir}"
+        self.status.text = "starting"
+        self.progress.value = 0
+        self.log.clear()
+        self.run_button.disable()
+        self.cancel_button.enable()
+        self.timer.activate()
+
+    def cancel(self) -> None:
+        if self.job is not None:
+            self.job.cancel()
+            self.status.text = "cancelling"
+
+    def _planned(self) -> list[str]:
+        stages = list(P.STAGES)
+        return stages[: stages.index(self.stop_after) + 1] if self.stop_after else stages
+
+    def poll(self) -> None:
+        if self.job is None:
+            return
+        live = self.job.poll()
+        for line in live.log:
+            self.log.push(line)
+        live.log.clear()
+        if live.jpeg is not None:
+            self.frame.set_source(jpeg_url(live.jpeg))
+            live.jpeg = None
+        if live.t is not None:
+            self.clock.text = f"t = {live.t:.2f} s"
+            self.measured.text = "-" if live.measured_force is None else f"{live.measured_force * 1e6:.2f} uN"
+            self.true.text = "-" if live.true_force is None else f"{live.true_force * 1e6:.2f} uN"
+        planned = self._planned()
+        if live.phase == "calibration":
+            self.status.text = f"calibrating first ({live.stage.replace('_', ' ')})"
+        elif live.stages:
+            current = live.stages[-1]
+            for s in live.stages[:-1]:
+                self._lamp(s, "passed")
+            self._lamp(current, "running")
+            self.status.text = f"running: {P.STAGE_LABELS.get(current, current)}"
+            self.progress.value = (planned.index(current) if current in planned else 0) / len(planned)
+        if live.end is not None:
+            self._ended(live.end)
+
+    def _ended(self, end: dict) -> None:
+        self.timer.deactivate()
+        self.cancel_button.disable()
+        self.run_button.enable()
+        run = mvsim.load(end["run_dir"])
+        metrics = run.metrics or {}
+        failed = metrics.get("failed_stage")
+        # An interrupted run's metrics.json names only where it stopped: the stages seen live came before.
+        ran = set(metrics.get("stages") or self.job.live.stages)
+        for s in P.STAGES:
+            self._lamp(s, "failed" if s == failed else "passed" if s in ran else "idle")
+        passed = [s for s in P.STAGES if self.state[s] == "passed"]
+        self.progress.value = len(passed) / len(self._planned())
+        self.status.text = f"{run.status}" + (f": {run.reason}" if run.reason else "")
+        self.job = None
+        self.page.ran(run.path)

@@ -1,0 +1,208 @@
+"""Runs and sweeps started from the app, each in a process of its own.
+
+A run is :func:`mvsim.run` in a spawned process: the page's event loop stays
+free (the simulation holds the GIL for most of a period), Cancel is SIGTERM,
+which the run records as ``interrupted`` exactly as on the command line, and
+the run directory is an ordinary one. Two browser tabs start two processes
+with two directories; nothing is shared but the disk.
+
+The run's watcher sends the page what it shows: every stage change, and the
+latest period at most every :data:`LIVE_INTERVAL` s of wall time. The wall
+clock only paces the display; the run never sees it.
+"""
+
+from __future__ import annotations
+
+import logging
+import multiprocessing as mp
+import os
+import queue as queue_mod
+import signal
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Sequence
+
+import cv2
+import numpy as np
+
+LIVE_INTERVAL = 0.2  # s between live frames sent to the page
+LIVE_WIDTH = 500  # px, width of a live frame as sent to the page
+_CONTEXT = mp.get_context("spawn")  # a fork would copy the web server's threads and sockets
+
+
+@dataclass
+class Live:
+    """What a page shows of a running job (the latest message of each kind)."""
+
+    t: float | None = None  # s, simulated time of the latest period
+    stage: str | None = None
+    phase: str | None = None  # "calibration" while an episode calibrates first
+    measured_force: float | None = None  # N
+    true_force: float | None = None  # N
+    jpeg: bytes | None = None  # the latest live frame, LIVE_WIDTH wide
+    stages: list[str] = field(default_factory=list)  # episode stages entered, in order (not the calibration's)
+    log: list[str] = field(default_factory=list)
+    end: dict[str, Any] | None = None  # {"status", "reason", "run_dir"} once the job has ended
+
+
+def _number(v) -> float | None:
+    return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v) else None
+
+
+def _jpeg(frame: np.ndarray) -> bytes:
+    h, w = frame.shape[:2]
+    small = cv2.resize(frame, (LIVE_WIDTH, int(round(h * LIVE_WIDTH / w))), interpolation=cv2.INTER_AREA)
+    return cv2.imencode(".jpg", small, [cv2.IMWRITE_JPEG_QUALITY, 85])[1].tobytes()
+
+
+class _ToQueue(logging.Handler):
+    def __init__(self, q):
+        super().__init__(logging.INFO)
+        self.q = q
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.q.put(("log", record.getMessage()))
+
+
+def _child(q, parent: int, body) -> None:
+    """Run ``body()`` -> end message in a worker; a SIGTERM at any point ends it as ``interrupted``."""
+    from mvsim import interrupt
+
+    with interrupt.handled():
+        try:
+            interrupt.watch_parent(parent)  # the app gone: the run stops and says so
+            logger = logging.getLogger("mvsim")
+            logger.setLevel(logging.INFO)
+            logger.addHandler(_ToQueue(q))
+            end = body()
+        except interrupt.Interrupted as exc:
+            end = {"status": "interrupted", "reason": str(exc)}
+    # The end must reach the page: a late Cancel no longer kills the process before the queue is flushed.
+    for s in interrupt.SIGNALS:
+        signal.signal(s, signal.SIG_IGN)
+    q.put(("end", end))
+    q.close()
+    q.join_thread()
+
+
+def _run_target(q, overrides: list[str], run_dir: str, parent: int) -> None:
+    def body() -> dict:
+        import mvsim
+        from mvsim.config import ConfigError
+
+        last = {"sent": -1e9, "key": None}
+
+        def watch(frame: np.ndarray, record: dict, phase: str | None) -> None:
+            key = (phase, record["stage"])
+            now = time.monotonic()
+            if key == last["key"] and now - last["sent"] < LIVE_INTERVAL:
+                return
+            last.update(sent=now, key=key)
+            measured = record.get("measured") or {}
+            q.put(("period", {
+                "t": record["t"], "stage": record["stage"], "phase": phase,
+                "measured_force": _number(measured.get("force")),
+                "true_force": _number(record["true"].get("contact_force")),
+                "jpeg": _jpeg(frame),
+            }))
+
+        try:
+            run = mvsim.run(overrides, out=run_dir, watch=watch)
+        except ConfigError as exc:
+            return {"status": "rejected", "reason": str(exc)}
+        except Exception as exc:  # the run directory says more (status.json, traceback.txt)
+            return {"status": "error", "reason": f"{type(exc).__name__}: {exc}"}
+        return {"status": run.status, "reason": run.reason}
+
+    _child(q, parent, body)
+
+
+def _sweep_target(q, overrides: list[str], sweep_dir: str, report_dir: str, parent: int) -> None:
+    def body() -> dict:
+        import mvsim
+        from mvsim import cli
+
+        os.environ["MVSIM_PARENT_PID"] = str(os.getpid())  # the sweep's workers stop with this process
+        code = cli.run_command(["-m", *overrides, f"hydra.sweep.dir={sweep_dir}"])
+        if code >= 128:
+            return {"status": "interrupted", "reason": f"exit code {code}"}
+        q.put(("log", f"sweep ended with exit code {code}; building the report"))
+        try:
+            mvsim.report([sweep_dir], report_dir)
+        except Exception as exc:
+            return {"status": "error", "reason": f"report: {type(exc).__name__}: {exc}"}
+        return {"status": "completed" if code == 0 else "failed", "reason": None if code == 0 else f"exit code {code}", "report": report_dir}
+
+    _child(q, parent, body)
+
+
+class Job:
+    """One run (``kind="run"``) or sweep (``kind="sweep"``) in its own process.
+
+    Parameters
+    ----------
+    overrides : list of str
+        As on the command line (a sweep's: ``experiment=NAME`` and the like).
+    out : Path
+        The run directory, or the sweep directory.
+    report : Path, optional
+        A sweep's report directory, built once the sweep has ended.
+    """
+
+    def __init__(self, overrides: Sequence[str], out: Path, kind: str = "run", report: Path | None = None):
+        self.overrides, self.out, self.kind, self.report = list(overrides), Path(out), kind, report
+        self.live = Live()
+        self._q = _CONTEXT.Queue()
+        if kind == "run":
+            target, args = _run_target, (self._q, self.overrides, str(self.out), os.getpid())
+        else:
+            target, args = _sweep_target, (self._q, self.overrides, str(self.out), str(report), os.getpid())
+        self.process = _CONTEXT.Process(target=target, args=args, daemon=kind == "run", name=f"mvsim-app-{kind}")
+        self.started_at = time.monotonic()
+
+    def start(self) -> "Job":
+        self.process.start()
+        return self
+
+    def poll(self) -> Live:
+        """Take in what the process has sent; the job's :class:`Live`."""
+        while True:
+            try:
+                kind, data = self._q.get_nowait()
+            except queue_mod.Empty:
+                break
+            if kind == "end":
+                data["run_dir"] = str(self.out)
+            if kind == "period":
+                if data["phase"] is None and data["stage"] not in self.live.stages:
+                    self.live.stages.append(data["stage"])
+                for k, v in data.items():
+                    setattr(self.live, k, v)
+            elif kind == "log":
+                self.live.log.append(data)
+            elif kind == "end":
+                self.live.end = data
+        if self.live.end is None and not self.process.is_alive() and self._q.empty():
+            # Died without a word (killed): the run directory says what is left.
+            self.live.end = {"status": "lost", "reason": f"the worker process ended with exit code {self.process.exitcode}", "run_dir": str(self.out)}
+        return self.live
+
+    @property
+    def running(self) -> bool:
+        return self.live.end is None
+
+    def cancel(self) -> None:
+        """Stop the job as Ctrl-C would: it records itself as interrupted."""
+        if self.process.is_alive() and self.process.pid is not None:
+            os.kill(self.process.pid, signal.SIGTERM)
+
+    def join(self, timeout: float | None = None) -> Live:
+        """Wait for the end (tests and shutdown); the final :class:`Live`."""
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while self.poll().end is None:
+            if deadline is not None and time.monotonic() > deadline:
+                raise TimeoutError(f"{self.kind} {self.out} still running after {timeout} s")
+            time.sleep(0.05)
+        self.process.join(5.0)
+        return self.live

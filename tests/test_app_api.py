@@ -1,0 +1,195 @@
+"""What the app stands on, without a browser: the fast composition, the watcher, the forms, the worker."""
+
+import json
+import time
+
+import numpy as np
+import pytest
+from omegaconf import OmegaConf
+
+import mvsim
+from mvsim import api, cli, vbfm
+from mvsim.app import params as P
+from mvsim.app.worker import Job
+from mvsim.config import ConfigError
+from mvsim.recorder import image_file, read_frames
+
+from conftest import run_mvsim
+
+
+@pytest.mark.parametrize("overrides", [
+    [],
+    ["camera=microscope", "camera.zoom.focal_length=0.03", "object.position=[0.0052,-0.0001,0.005]"],
+    ["experiment=robustness", "sample_hz=20"],
+    ["controller/force=pi", "controller.force.gains.kp=2", "actuator=piezo"],
+    ["task=preview", "camera.resolution=[800,600]", "stop_after=hold", "seed=0"],
+    ["++faults.latency=1"],  # not a plain value override: Hydra whole
+])
+def test_the_fast_composition_is_hydras(overrides):
+    fast = OmegaConf.to_container(api.compose(overrides))
+    whole = OmegaConf.to_container(api._hydra_compose(list(overrides)))
+    assert fast == whole
+
+
+def test_the_cached_composition_is_not_changed_by_a_value_override():
+    api.compose(["camera.focal_length=0.02"])
+    assert api.compose([]).camera.focal_length == pytest.approx(0.01)
+
+
+@pytest.mark.parametrize("bad", [
+    "camera.zoom.focal_length=-0.001",
+    "camera.focal_length=abc",
+    "camera.resolution=[10]",
+    "camera=foo",
+    "camera.nokey=1",
+    "object.diameter=0",
+])
+def test_configure_raises_the_command_lines_message_on_its_key(bad, tmp_path):
+    with pytest.raises(ConfigError) as err:
+        api.configure(["task=preview", bad])
+    cli_line = run_mvsim("task=preview", bad, f"hydra.run.dir={tmp_path}").stderr.strip().splitlines()[-1]
+    assert cli_line == f"mvsim: error: {err.value}"
+    assert err.value.key == bad.split("=")[0]
+
+
+def test_generate_images_is_what_task_preview_writes(tmp_path):
+    overrides = ["camera.zoom.focal_length=0.03", "object.diameter=0.0004"]
+    p = mvsim.generate_images(overrides)
+    assert run_mvsim("task=preview", *overrides, f"hydra.run.dir={tmp_path}").returncode == 0
+    written = json.loads((tmp_path / "metrics.json").read_text())["preview"]
+    assert written == json.loads(json.dumps(p.table))  # the same numbers, to the last bit of their JSON
+
+
+def test_the_watcher_sees_each_measured_frame_and_cannot_change_the_run(tmp_path):
+    seen = []
+    watched = mvsim.run(["stop_after=gripper_position", "vbfm.calibration=paper", "camera.noise_std=3"], out=tmp_path / "watched",
+                        watch=lambda frame, record, phase: seen.append((frame.copy(), record, phase)))
+    plain = mvsim.run(["stop_after=gripper_position", "vbfm.calibration=paper", "camera.noise_std=3"], out=tmp_path / "plain")
+    a, b = watched.to_pandas(), plain.to_pandas()
+    assert a.equals(b)
+    assert [r["t"] for _, r, _ in seen] == list(a["t [s]"])
+    recorded = [img for _, _, img in read_frames(image_file(watched.path))]
+    assert len(recorded) == len(seen)
+    assert all(np.array_equal(f, g) for (f, _, _), g in zip(seen, recorded))
+    assert {phase for _, _, phase in seen} == {None}
+
+
+def test_an_episodes_own_calibration_is_watched_as_the_calibration_phase(tmp_path):
+    phases = []
+    mvsim.run(["stop_after=gripper_position", "record.images=none"], out=tmp_path / "r", watch=lambda f, r, phase: phases.append((phase, r["stage"])))
+    first_episode = phases.index((None, "gripper_position"))
+    assert first_episode > 0
+    assert {p for p, _ in phases[:first_episode]} == {"calibration"}
+    assert ("calibration", "squeeze") in phases
+    assert {p for p, _ in phases[first_episode:]} == {None}
+
+
+def test_gains_follow_the_presets_of_the_sample_frequency():
+    at = {hz: mvsim.gains(mvsim.configure([f"sample_hz={hz}"]), "force") for hz in (10, 25, 40)}
+    assert at[10].kp == pytest.approx(1.08) and at[40].kp == pytest.approx(4.32)
+    assert at[25].kp == pytest.approx((2.16 + 3.24) / 2)
+    typed = mvsim.gains(mvsim.configure(["sample_hz=10", "controller.force.gains.kp=7"]), "force")
+    assert (typed.kp, typed.ki) == (7.0, pytest.approx(0.054))
+
+
+# -- the forms ----------------------------------------------------------------------------------
+def test_a_form_shows_the_configs_values_in_display_units_and_edits_as_overrides():
+    form = P.Form(P.SCENE, [P.CAMERA])
+    config = mvsim.configure(["task=preview"])
+    texts = form.texts(config)
+    assert texts["camera.zoom.focal_length"] == "35" and texts["object.diameter"] == "500" and texts["camera.position[2]"] == "50"
+    form.edited.update({"camera.zoom.focal_length": "30", "camera.position[2]": "45"})
+    form.choice["camera"] = "microscope"
+    assert form.overrides(config) == ["camera=microscope", "camera.zoom.focal_length=0.03", "camera.position=[0.005,-0.0002,0.045]"]
+    assert mvsim.configure(["task=preview", *form.overrides(config)]).camera.position == [0.005, -0.0002, 0.045]
+
+
+def test_a_typed_value_that_is_no_number_reaches_the_command_line_as_typed():
+    form = P.Form(P.SCENE, [P.CAMERA])
+    form.edited["camera.pixel_size"] = "1e-6 m"
+    with pytest.raises(ConfigError) as err:
+        mvsim.configure(["task=preview", *form.overrides(mvsim.configure(["task=preview"]))])
+    assert err.value.key == "camera.pixel_size" and form.field_of(err.value.key) == ["camera.pixel_size"]
+
+
+def test_a_saved_config_runs_with_mvsim_as_is_and_loads_back(tmp_path):
+    form = P.Form(P.SCENE, [P.CAMERA])
+    form.choice["camera"] = "microscope"
+    form.edited.update({"camera.zoom.focal_length": "30", "object.diameter": "420", "gripper.position[1]": "0.5"})
+    config = mvsim.configure(["task=preview", *form.overrides(mvsim.configure(["task=preview"]))])
+    path, command = P.save_experiment(form, config, tmp_path / "configs", "scene", "test scene", " task=preview")
+    assert path == tmp_path / "configs" / "experiment" / "scene.yaml"
+    assert path.read_text().startswith("# @package _global_\n")
+    out = tmp_path / "run"
+    assert command.split()[:4] == ["mvsim", "--config-dir", str(tmp_path / "configs"), "experiment=scene"]
+    done = run_mvsim(*command.split()[1:], f"hydra.run.dir={out}")
+    assert done.returncode == 0, done.stderr
+    written = json.loads((out / "metrics.json").read_text())["preview"]
+    assert written["position_resolution_after_um"] == pytest.approx(mvsim.generate_images(form.overrides(config)).table["position_resolution_after_um"])
+    ran = OmegaConf.load(out / ".hydra" / "config.yaml")
+    assert ran.camera.sensor.model == "photon" and ran.object.diameter == pytest.approx(420e-6)
+    again = P.Form(P.SCENE, [P.CAMERA])
+    again.load(path)
+    assert again.choice["camera"] == "microscope"
+    assert again.edited == {"camera.zoom.focal_length": "30", "object.diameter": "420", "gripper.position[1]": "0.5"}
+
+
+def test_loading_a_broken_config_says_why(tmp_path):
+    bad = tmp_path / "experiment" / "bad.yaml"
+    bad.parent.mkdir()
+    bad.write_text("# @package _global_\ncamera:\n  focal_length: -1\n")
+    with pytest.raises(ConfigError, match="camera.focal_length: must be"):
+        P.Form(P.SCENE, [P.CAMERA]).load(bad)
+
+
+# -- the worker ---------------------------------------------------------------------------------
+def test_runs_in_workers_are_ordinary_run_directories_and_independent(tmp_path):
+    overrides = ["stop_after=gripper_position", "vbfm.calibration=paper"]
+    jobs = [Job(overrides, tmp_path / name).start() for name in ("a", "b")]
+    ends = [j.join(180) for j in jobs]
+    for j, live in zip(jobs, ends):
+        assert live.end["status"] == "completed", live.end
+        assert live.stages == ["gripper_position"]
+        assert live.t is not None and live.jpeg is not None
+        assert json.loads((j.out / "status.json").read_text())["status"] == "completed"
+    a, b = (mvsim.load(j.out).to_pandas() for j in jobs)
+    assert a.equals(b)
+    from mvsim.playback import main as playback
+
+    assert playback([str(jobs[0].out), "--frame", "2", "--out", str(tmp_path / "f.png")]) == 0
+
+
+def test_cancel_leaves_an_interrupted_run(tmp_path):
+    job = Job(["vbfm.calibration=paper", "hold.duration=30"], tmp_path / "r").start()
+    deadline = time.monotonic() + 120
+    while job.poll().stages[-1:] != ["hold"] and time.monotonic() < deadline:
+        time.sleep(0.1)
+    job.cancel()
+    live = job.join(60)
+    assert live.end["status"] == "interrupted"
+    status = json.loads((job.out / "status.json").read_text())
+    assert status["status"] == "interrupted" and status["reason"].startswith("interrupted by SIGTERM")
+    metrics = json.loads((job.out / "metrics.json").read_text())
+    assert metrics["failed_stage"] == "hold"
+
+
+def test_a_calibration_run_gives_its_line_and_pairs(tmp_path):
+    run = mvsim.run(["task=calibration", "record.images=none"], out=tmp_path / "cal")
+    cal = run.calibration
+    assert cal is not None and cal.slope_N_per_m == pytest.approx(-2.7778, rel=0.01)
+    gap, force = vbfm.squeeze_pairs(run.to_pandas(units=False))
+    assert gap.size == cal.n_points
+    again = mvsim.run(["stop_after=gripper_position", f"vbfm.calibration={tmp_path / 'cal' / 'calibration.json'}", "record.images=none"], out=tmp_path / "ep")
+    assert again.completed
+
+
+def test_a_recording_gives_frame_n_with_its_state(tmp_path):
+    run = mvsim.run(["stop_after=gripper_position", "vbfm.calibration=paper"], out=tmp_path / "r")
+    rec = run.recording()
+    frames = list(run.frames())
+    assert rec.count() == len(frames)
+    t, record, img = rec.frame(5)
+    assert t == frames[5][0] and record["t"] == pytest.approx(t) and record["stage"] == "gripper_position"
+    assert img.shape == frames[5][1].shape + (3,)
+    with pytest.raises(Exception, match="valid frames are 0 to"):
+        rec.frame(len(frames))
