@@ -257,14 +257,20 @@ def gains(config, stage: str):
 
 
 def experiments() -> dict[str, str]:
-    """The shipped experiment files (``mvsim -m experiment=NAME``): name -> their first comment line."""
+    """The shipped experiment files (``mvsim -m experiment=NAME``): name -> what their header comment says."""
     from importlib import resources
 
     out = {}
     for f in sorted(resources.files("mvsim.conf").joinpath("experiment").iterdir(), key=lambda f: f.name):
         if f.name.endswith(".yaml"):
-            lines = [ln[1:].strip() for ln in f.read_text().splitlines() if ln.startswith("#") and "@package" not in ln]
-            out[f.name[:-5]] = lines[0] if lines else ""
+            about = []
+            for line in f.read_text().splitlines():
+                text = line[1:].strip()
+                if not line.startswith("#") or text.startswith("mvsim "):
+                    break  # the header ends at the first setting, or at the command that runs it
+                if "@package" not in text:
+                    about.append(text)
+            out[f.name[:-5]] = " ".join(about)
     return out
 
 

@@ -30,7 +30,7 @@ def _caption(index: int, record: dict) -> str:
         v = record.get(key)
         return "-" if v is None or v != v else f"{v * 1e6:.2f} uN"
 
-    return f"frame {index}  t = {record.get('t', float('nan')):.3f} s  {record.get('stage', '?')}  measured {uN('measured.force')}  true {uN('true.contact_force')}"
+    return f"frame {index} | t = {record.get('t', float('nan')):.3f} s | {record.get('stage', '?')} | force measured {uN('measured.force')}, true {uN('true.contact_force')}"
 
 
 class PlaybackTab:

@@ -33,7 +33,7 @@ class SweepsPage:
             rows = [{"name": k, "about": v} for k, v in self.experiments.items()]
             self.table = testid(ui.table(columns=[{"name": "name", "label": "experiment", "field": "name", "align": "left"},
                                                   {"name": "about", "label": "what it shows", "field": "about", "align": "left"}],
-                                         rows=rows, row_key="name", selection="single").props("dense"), "experiments")
+                                         rows=rows, row_key="name", selection="single").props("dense wrap-cells").classes("max-w-5xl"), "experiments")
             with ui.row().classes("items-end gap-4"):
                 self.extra = testid(ui.input("extra overrides (space-separated)", placeholder="sample_hz=20 record.images=none").classes("w-[32rem]"), "sweep-extra")
                 self.run_button = testid(ui.button("Run sweep", icon="play_arrow", on_click=self.start), "sweep-run")

@@ -123,7 +123,6 @@ def _sweep_target(q, overrides: list[str], sweep_dir: str, report_dir: str, pare
         import mvsim
         from mvsim import cli
 
-        os.environ["MVSIM_PARENT_PID"] = str(os.getpid())  # the sweep's workers stop with this process
         code = cli.run_command(["-m", *overrides, f"hydra.sweep.dir={sweep_dir}"])
         if code >= 128:
             return {"status": "interrupted", "reason": f"exit code {code}"}

@@ -1,0 +1,263 @@
+"""``mvsim-app`` in a real browser: Debian's Chromium driven by Playwright.
+
+The app runs as its own command (``python -m mvsim.app``) on a free loopback
+port, with its outputs in a temporary directory; every check reads what the
+page shows and, where it can, compares it with the Python API or the files
+the run wrote.
+"""
+
+import base64
+import json
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+from types import SimpleNamespace
+
+import cv2
+import numpy as np
+import pytest
+
+import mvsim
+from mvsim import vbfm
+
+from conftest import run_mvsim
+
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+# Without the networking flags Chromium keeps dialling Google's hosts, which this machine refuses.
+CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-quic"]
+RUN_TIMEOUT_MS = 180_000
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def app(tmp_path_factory):
+    root = tmp_path_factory.mktemp("app")
+    port = _free_port()
+    log = open(root / "app.log", "w")
+    # NiceGUI takes a process with PYTEST_CURRENT_TEST for its own test harness: the app is a plain command here.
+    env = {k: v for k, v in os.environ.items() if k != "PYTEST_CURRENT_TEST"}
+    proc = subprocess.Popen([sys.executable, "-m", "mvsim.app", "--port", str(port), "--out", str(root / "outputs"),
+                             "--reports", str(root / "reports"), "--configs", str(root / "configs")], stdout=log, stderr=subprocess.STDOUT, cwd=root, env=env)
+    url = f"http://127.0.0.1:{port}"
+    deadline = time.monotonic() + 60
+    while True:
+        try:
+            urllib.request.urlopen(url + "/preview", timeout=2).read()
+            break
+        except OSError:
+            if proc.poll() is not None or time.monotonic() > deadline:
+                pytest.fail(f"mvsim-app did not start: {(root / 'app.log').read_text()}")
+            time.sleep(0.3)
+    yield SimpleNamespace(url=url, root=root, log=root / "app.log")
+    proc.terminate()
+    proc.wait(20)
+    log.close()
+
+
+@pytest.fixture(scope="module")
+def browser():
+    if not Path(CHROMIUM).exists():
+        pytest.fail("the browser tests need Chromium: apt-get install chromium (the README's set-up; .ci/run installs it)")
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        yield b
+        b.close()
+
+
+@pytest.fixture
+def page(browser, app):
+    context = browser.new_context(viewport={"width": 1600, "height": 1100})
+    pg = context.new_page()
+    pg.set_default_timeout(30_000)
+    yield pg
+    context.close()
+
+
+def _id(name: str) -> str:
+    return f'[data-testid="{name}"]'
+
+
+def _text_is(page, name: str, text: str, timeout: float = 30_000) -> None:
+    page.wait_for_function("([sel, text]) => { const e = document.querySelector(sel); return e && e.innerText.trim() === text; }",
+                           arg=[_id(name), text], timeout=timeout)
+
+
+def _field_message(page, pid: str):
+    return page.locator(f'label.q-field:has({_id("field-" + pid)}) .q-field__messages')
+
+
+def _png(page, name: str) -> np.ndarray:
+    src = page.locator(f"{_id(name)} img").get_attribute("src")
+    assert src.startswith("data:image/png;base64,")
+    return cv2.imdecode(np.frombuffer(base64.b64decode(src.split(",", 1)[1]), np.uint8), cv2.IMREAD_COLOR)
+
+
+# -- the Image Generation Simulator -----------------------------------------------------------------
+def test_the_preview_shows_the_papers_resolutions_and_follows_the_zoom(page, app):
+    page.goto(app.url + "/preview")
+    _text_is(page, "res-pos-before", "4.48 um")
+    _text_is(page, "res-pos-after", "1.12 um")
+    before_src = page.locator(f"{_id('preview-image')} img").get_attribute("src")
+    page.locator(_id("field-camera.zoom.focal_length")).fill("30")
+    expected = mvsim.generate_images(["camera.zoom.focal_length=0.03"]).table
+    _text_is(page, "res-pos-after", f"{expected['position_resolution_after_um']:.2f} um")
+    _text_is(page, "res-force-after", f"{expected['force_resolution_after_uN']:.2f} uN")
+    _text_is(page, "res-pos-before", "4.48 um")
+    page.wait_for_function("([sel, old]) => document.querySelector(sel).getAttribute('src') !== old", arg=[f"{_id('preview-image')} img", before_src])
+    assert page.locator(_id("fits")).inner_text().strip().endswith("fits the view")
+
+
+def test_an_invalid_value_shows_the_command_lines_message_at_its_field(page, app, tmp_path):
+    page.goto(app.url + "/preview")
+    _text_is(page, "res-pos-after", "1.12 um")
+    page.locator(_id("field-camera.zoom.focal_length")).fill("-1")
+    cli = run_mvsim("task=preview", "camera.zoom.focal_length=-0.001", f"hydra.run.dir={tmp_path}").stderr.strip().splitlines()[-1]
+    message = cli.removeprefix("mvsim: error: ")
+    assert message != cli
+    _field_message(page, "camera.zoom.focal_length").get_by_text(message, exact=True).wait_for()
+    assert page.locator(".q-field--error").count() == 1  # that field alone
+    page.locator(_id("field-camera.zoom.focal_length")).fill("35")
+    _field_message(page, "camera.zoom.focal_length").get_by_text(message, exact=True).wait_for(state="detached")
+
+
+def test_two_tabs_keep_their_own_parameters(browser, app):
+    zoomed = mvsim.generate_images(["camera.zoom.focal_length=0.03"]).table
+    stiffer = mvsim.generate_images(["object.stiffness=5"]).table
+    tabs = [browser.new_page(viewport={"width": 1600, "height": 1100}) for _ in range(2)]
+    try:
+        for t in tabs:
+            t.goto(app.url + "/preview")
+            _text_is(t, "res-pos-after", "1.12 um")
+        tabs[0].locator(_id("field-camera.zoom.focal_length")).fill("30")
+        tabs[1].locator(_id("field-object.stiffness")).fill("5")
+        _text_is(tabs[0], "res-pos-after", f"{zoomed['position_resolution_after_um']:.2f} um")
+        _text_is(tabs[1], "res-force-after", f"{stiffer['force_resolution_after_uN']:.2f} uN")
+        _text_is(tabs[0], "res-force-after", f"{zoomed['force_resolution_after_uN']:.2f} uN")
+        _text_is(tabs[1], "res-pos-after", "1.12 um")
+        assert tabs[0].locator(_id("field-object.stiffness")).input_value() == "2.7778"
+        assert tabs[1].locator(_id("field-camera.zoom.focal_length")).input_value() == "35"
+    finally:
+        for t in tabs:
+            t.close()
+
+
+def test_a_saved_scene_loads_back(page, app):
+    page.goto(app.url + "/preview")
+    _text_is(page, "res-pos-after", "1.12 um")
+    page.locator(_id("field-object.diameter")).fill("420")
+    page.locator(_id("save-name")).fill("browser_scene")
+    page.locator(_id("save")).click()
+    page.get_by_text("run it with: mvsim --config-dir").wait_for()
+    saved = app.root / "configs" / "experiment" / "browser_scene.yaml"
+    assert "diameter: 0.00042" in saved.read_text()
+    page.reload()
+    _text_is(page, "res-pos-after", "1.12 um")
+    assert page.locator(_id("field-object.diameter")).input_value() == "500"
+    page.locator(_id("save-name")).fill("browser_scene")
+    page.locator(_id("load")).click()
+    page.wait_for_function("sel => document.querySelector(sel).value === '420'", arg=_id("field-object.diameter"))
+
+
+# -- the main app -----------------------------------------------------------------------------------
+def test_debug_stop_after_gripper_position_lights_exactly_the_first_lamp(page, app):
+    page.goto(app.url + "/")
+    page.locator(_id("stop-gripper_position")).click()
+    page.get_by_text("mvsim stop_after=gripper_position").wait_for()
+    page.locator(_id("run")).click()
+    page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('completed')", arg=_id("status"), timeout=RUN_TIMEOUT_MS)
+    states = {s: page.locator(_id(f"lamp-{s}")).get_attribute("data-state") for s in
+              ("gripper_position", "camera_control", "jaw_position", "force_control", "hold", "release")}
+    assert states == {"gripper_position": "passed", "camera_control": "idle", "jaw_position": "idle", "force_control": "idle", "hold": "idle", "release": "idle"}
+    run_dir = Path(page.locator(_id("run-dir")).inner_text().removeprefix("run directory: ").strip())
+    assert run_dir.is_relative_to(app.root / "outputs" / "app")
+    run = mvsim.load(run_dir)
+    assert run.completed and set(run.metrics["stages"]) == {"gripper_position"}
+    assert run.config.stop_after.name == "gripper_position"
+    assert page.locator(f"{_id('live-frame')} img").get_attribute("src").startswith("data:image/jpeg")
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory):
+    return mvsim.run(["stop_after=gripper_position", "vbfm.calibration=paper"], out=tmp_path_factory.mktemp("recorded") / "run")
+
+
+def test_playback_shows_frame_n_of_a_run(page, app, recorded):
+    page.goto(app.url + "/")
+    page.locator(_id("tab-playback")).click()
+    page.locator(_id("playback-dir")).fill(str(recorded.path))
+    page.locator(_id("playback-open")).click()
+    n = recorded.recording().count()
+    _text_is(page, "playback-info", f"{n} frames, t = 0 to {recorded.to_pandas()['t [s]'].iloc[-1]:.2f} s")
+    page.locator(_id("playback-frame")).fill("5")
+    page.locator(_id("playback-show")).click()
+    page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('frame 5 ')", arg=_id("playback-caption"))
+    t, record, expected = recorded.recording().frame(5, overlay=True)
+    assert page.locator(_id("playback-caption")).inner_text().startswith(f"frame 5 | t = {t:.3f} s | gripper_position |")
+    assert np.array_equal(_png(page, "playback-image"), expected)
+
+
+def test_a_calibration_from_the_app_writes_calibration_json_and_is_used(page, app):
+    page.goto(app.url + "/")
+    page.locator(_id("tab-calibration")).click()
+    page.locator(_id("cal-velocity")).fill("40")
+    page.locator(_id("cal-run")).click()
+    page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('wrote ')", arg=_id("cal-status"), timeout=RUN_TIMEOUT_MS)
+    path = Path(page.locator(_id("cal-status")).inner_text().removeprefix("wrote ").strip())
+    assert path.name == "calibration.json" and path.is_relative_to(app.root / "outputs" / "app")
+    cal = vbfm.load(path)
+    assert cal.jaw_velocity_m_per_s == pytest.approx(40e-6)
+    assert f"r2 = {cal.r2:.6f}" in page.locator(_id("cal-fit")).inner_text()
+    assert page.locator(f"{_id('cal-figure')} img").get_attribute("src").startswith("data:image/png")
+    page.locator(_id("cal-use")).click()
+    page.locator(_id("tab-simulation")).click()
+    page.wait_for_function("([sel, p]) => document.querySelector(sel).innerText.includes(p)", arg=[_id("summary"), f"vbfm.calibration={path}"])
+
+
+def test_results_show_the_metrics_of_each_stage(page, app, recorded):
+    page.goto(app.url + "/")
+    page.locator(_id("tab-results")).click()
+    page.locator(_id("results-dir")).fill(str(recorded.path))
+    page.locator(_id("results-open")).click()
+    table = page.locator(_id("metrics-gripper_position"))
+    table.get_by_text("settling_time_x_s").wait_for()
+    value = recorded.metrics["gripper_position"]["settling_time_x_s"]
+    assert table.locator("tr:has-text('settling_time_x_s') td").nth(1).inner_text().strip() == f"{value:.4g}"
+    page.wait_for_function("sel => (document.querySelector(sel)?.getAttribute('src') || '').startsWith('data:image/png')",
+                           arg=f"{_id('figure-image-gripper_position')} img")
+
+
+# -- sweeps -----------------------------------------------------------------------------------------
+def test_the_sweeps_page_lists_the_experiments(page, app):
+    page.goto(app.url + "/sweeps")
+    table = page.locator(_id("experiments"))
+    table.locator("tbody tr").first.wait_for()
+    shown = [c.strip() for c in table.locator("tbody tr td:nth-child(2)").all_inner_texts()]
+    assert shown == list(mvsim.experiments())
+
+
+@pytest.mark.slow
+def test_a_sweep_from_the_app_reports(page, app):
+    page.goto(app.url + "/sweeps")
+    page.locator(f'{_id("experiments")} tr:has(td:text-is("calibration")) .q-checkbox').click()
+    page.locator(_id("sweep-extra")).fill("calibration.jaw_velocity=40e-6 camera.zoom.focal_length=0.035")
+    page.locator(_id("sweep-run")).click()
+    link = page.locator(_id("sweep-report"))
+    link.wait_for(state="visible", timeout=RUN_TIMEOUT_MS)
+    assert "completed: 1 completed" in page.locator(_id("sweep-status")).inner_text()
+    html = urllib.request.urlopen(app.url + link.get_attribute("href")).read().decode()
+    assert "<html" in html and "calibration" in html
+    sweep_dirs = list((app.root / "outputs" / "app" / "multirun").glob("*/*-calibration"))
+    assert len(sweep_dirs) == 1
+    assert json.loads((sweep_dirs[0] / "0" / "status.json").read_text())["status"] == "completed"
