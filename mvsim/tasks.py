@@ -7,6 +7,7 @@ files into the run directory: complete or absent.
 from __future__ import annotations
 
 import contextlib
+import copy
 import dataclasses
 import logging
 from dataclasses import dataclass
@@ -60,7 +61,11 @@ class Progress:
 
     def observe(self, frame: np.ndarray, record: dict) -> None:
         if self.watcher is not None:
-            self.watcher(frame, record, self.phase)
+            # The frame buffer is the next period's canvas and the record feeds the metrics: the watcher gets
+            # a read-only view and a copy.
+            view = frame.view()
+            view.flags.writeable = False
+            self.watcher(view, copy.deepcopy(record), self.phase)
 
     @contextlib.contextmanager
     def within(self, phase: str) -> Iterator[None]:

@@ -74,6 +74,22 @@ def test_the_watcher_sees_each_measured_frame_and_cannot_change_the_run(tmp_path
     assert {phase for _, _, phase in seen} == {None}
 
 
+def test_a_watcher_cannot_write_into_the_frame_or_the_record(tmp_path):
+    tried = []
+
+    def meddle(frame, record, phase):
+        record["t"] = -1.0
+        try:
+            frame[:] = 0
+        except ValueError:
+            tried.append("read-only")
+
+    run = mvsim.run(["stop_after=gripper_position", "vbfm.calibration=paper", "record.images=none"], out=tmp_path / "r", watch=meddle)
+    assert tried and set(tried) == {"read-only"}
+    assert (run.to_pandas()["t [s]"] >= 0).all()
+    assert run.metrics["gripper_position"]["settling_time_x_s"] == pytest.approx(0.3)
+
+
 def test_an_episodes_own_calibration_is_watched_as_the_calibration_phase(tmp_path):
     phases = []
     mvsim.run(["stop_after=gripper_position", "record.images=none"], out=tmp_path / "r", watch=lambda f, r, phase: phases.append((phase, r["stage"])))
@@ -154,6 +170,7 @@ def test_runs_in_workers_are_ordinary_run_directories_and_independent(tmp_path):
         assert json.loads((j.out / "status.json").read_text())["status"] == "completed"
     a, b = (mvsim.load(j.out).to_pandas() for j in jobs)
     assert a.equals(b)
+    assert ends[0].t == a["t [s]"].iloc[-1]  # the page is left with the run's last period
     from mvsim.playback import main as playback
 
     assert playback([str(jobs[0].out), "--frame", "2", "--out", str(tmp_path / "f.png")]) == 0

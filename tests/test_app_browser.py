@@ -188,6 +188,43 @@ def test_debug_stop_after_gripper_position_lights_exactly_the_first_lamp(page, a
     assert page.locator(f"{_id('live-frame')} img").get_attribute("src").startswith("data:image/jpeg")
 
 
+def test_the_gains_follow_the_sample_frequencys_presets_until_typed(page, app):
+    page.goto(app.url + "/")
+    page.locator(_id("tab-controllers")).click()
+    kp, ki = page.locator(_id("field-controller.force.gains.kp")), page.locator(_id("field-controller.force.gains.ki"))
+    page.wait_for_function("sel => document.querySelector(sel).value === '3.24'", arg=_id("field-controller.force.gains.kp"))
+    page.locator(_id("field-sample_hz")).fill("10")
+    at10 = mvsim.gains(mvsim.configure(["sample_hz=10"]), "force")
+    page.wait_for_function("([sel, v]) => document.querySelector(sel).value === v", arg=[_id("field-controller.force.gains.kp"), f"{at10.kp:.6g}"])
+    assert ki.input_value() == f"{at10.ki:.6g}"
+    kp.fill("2.5")
+    page.locator(_id("field-sample_hz")).fill("20")
+    at20 = mvsim.gains(mvsim.configure(["sample_hz=20"]), "force")
+    page.wait_for_function("([sel, v]) => document.querySelector(sel).value === v", arg=[_id("field-controller.force.gains.ki"), f"{at20.ki:.6g}"])
+    assert kp.input_value() == "2.5"  # typed: it stays
+    page.locator(_id("tab-simulation")).click()
+    page.get_by_text("mvsim sample_hz=20.0 controller.force.gains.kp=2.5").wait_for()
+    page.locator(_id("tab-controllers")).click()
+    page.locator(_id("group-controller/force")).click()
+    page.get_by_role("option", name="incremental_pid", exact=True).click()
+    inc = mvsim.gains(mvsim.configure(["sample_hz=20", "controller/force=incremental_pid"]), "force")
+    page.wait_for_function("([sel, v]) => document.querySelector(sel).value === v", arg=[_id("field-controller.force.gains.ki"), f"{inc.ki:.6g}"])
+
+
+def test_cancel_stops_a_run_and_it_says_interrupted(page, app):
+    page.goto(app.url + "/")
+    page.locator(_id("field-vbfm.calibration")).fill("paper")
+    page.locator(_id("run")).click()
+    page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('running: camera control') || document.querySelector(sel).innerText.startsWith('running: jaw')",
+                           arg=_id("status"), timeout=RUN_TIMEOUT_MS)
+    page.locator(_id("cancel")).click()
+    page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('interrupted')", arg=_id("status"), timeout=60_000)
+    run_dir = Path(page.locator(_id("run-dir")).inner_text().removeprefix("run directory: ").strip())
+    assert mvsim.load(run_dir).status == "interrupted"
+    assert page.locator(_id("lamp-gripper_position")).get_attribute("data-state") == "passed"
+    assert page.locator(_id("lamp-release")).get_attribute("data-state") == "idle"
+
+
 @pytest.fixture(scope="module")
 def recorded(tmp_path_factory):
     return mvsim.run(["stop_after=gripper_position", "vbfm.calibration=paper"], out=tmp_path_factory.mktemp("recorded") / "run")
@@ -206,6 +243,24 @@ def test_playback_shows_frame_n_of_a_run(page, app, recorded):
     t, record, expected = recorded.recording().frame(5, overlay=True)
     assert page.locator(_id("playback-caption")).inner_text().startswith(f"frame 5 | t = {t:.3f} s | gripper_position |")
     assert np.array_equal(_png(page, "playback-image"), expected)
+
+
+def test_playback_plays_to_the_end_at_the_chosen_speed(page, app, recorded):
+    page.goto(app.url + "/")
+    page.locator(_id("tab-playback")).click()
+    page.locator(_id("playback-dir")).fill(str(recorded.path))
+    page.locator(_id("playback-open")).click()
+    page.locator(_id("playback-speed")).click()
+    page.get_by_role("option", name="0.5x", exact=True).click()
+    page.locator(_id("playback-play")).click()
+    page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('frame ')", arg=_id("playback-caption"))
+    started = time.monotonic()
+    last = recorded.recording().count() - 1
+    page.wait_for_function("([sel, n]) => document.querySelector(sel).innerText.startsWith(`frame ${n} `)", arg=[_id("playback-caption"), last], timeout=60_000)
+    took = time.monotonic() - started
+    span = recorded.to_pandas()["t [s]"].iloc[-1]
+    assert took > 0.8 * span / 0.5  # played at half speed, not dumped
+    page.get_by_role("button", name="Play").wait_for()  # it stopped at the end
 
 
 def test_a_calibration_from_the_app_writes_calibration_json_and_is_used(page, app):

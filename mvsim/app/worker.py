@@ -91,14 +91,9 @@ def _run_target(q, overrides: list[str], run_dir: str, parent: int) -> None:
         import mvsim
         from mvsim.config import ConfigError
 
-        last = {"sent": -1e9, "key": None}
+        last = {"sent": -1e9, "key": None, "unsent": None}
 
-        def watch(frame: np.ndarray, record: dict, phase: str | None) -> None:
-            key = (phase, record["stage"])
-            now = time.monotonic()
-            if key == last["key"] and now - last["sent"] < LIVE_INTERVAL:
-                return
-            last.update(sent=now, key=key)
+        def send(frame: np.ndarray, record: dict, phase: str | None) -> None:
             measured = record.get("measured") or {}
             q.put(("period", {
                 "t": record["t"], "stage": record["stage"], "phase": phase,
@@ -107,12 +102,23 @@ def _run_target(q, overrides: list[str], run_dir: str, parent: int) -> None:
                 "jpeg": _jpeg(frame),
             }))
 
+        def watch(frame: np.ndarray, record: dict, phase: str | None) -> None:
+            key = (phase, record["stage"])
+            now = time.monotonic()
+            if key == last["key"] and now - last["sent"] < LIVE_INTERVAL:
+                last["unsent"] = (frame.copy(), record, phase)  # the frame buffer is reused by the next period
+                return
+            last.update(sent=now, key=key, unsent=None)
+            send(frame, record, phase)
+
         try:
             run = mvsim.run(overrides, out=run_dir, watch=watch)
         except ConfigError as exc:
             return {"status": "rejected", "reason": str(exc)}
         except Exception as exc:  # the run directory says more (status.json, traceback.txt)
             return {"status": "error", "reason": f"{type(exc).__name__}: {exc}"}
+        if last["unsent"] is not None:
+            send(*last["unsent"])  # the page ends on the run's last period
         return {"status": run.status, "reason": run.reason}
 
     _child(q, parent, body)
