@@ -30,6 +30,15 @@ CAMERA = [p for p in P.SCENE if p.key.startswith("camera.")] + P.CAMERA_MORE + [
 ]
 GAINS = {s: P.controller_params(s) for s in ("gripper", "jaw", "force")}
 SAMPLE_HZ = P.RUN[0]
+# (stage, per-sample form) -> the gains' units (conf/controller/*/*.yaml)
+GAIN_UNITS = {
+    ("gripper", False): "kp 1/s, ki 1/s^2, kd dimensionless (position error in m -> velocity in m/s)",
+    ("gripper", True): "per sample, dimensionless (position increment per period)",
+    ("jaw", False): "kp 1/s (gap in m -> jaw velocity in m/s)",
+    ("jaw", True): "per sample, dimensionless",
+    ("force", False): "kp m/(N s), ki m/(N s^2), kd m/N (force error in N -> jaw closing velocity in m/s)",
+    ("force", True): "per sample, m/N (jaw position increment per period)",
+}
 
 
 def _work(overrides: list[str]):
@@ -114,6 +123,7 @@ class MainPage:
 
     def _controllers(self) -> None:
         view = self.live.view
+        self.units: dict[str, ui.label] = {}
         with ui.card().classes("w-[32rem]"):
             ui.label("Sample frequency").classes("text-lg font-bold")
             view.field(SAMPLE_HZ)
@@ -125,6 +135,7 @@ class MainPage:
                     ui.label({"gripper": "Gripper position", "jaw": "Jaw position", "force": "Force control (and hold)"}[stage]).classes("text-lg font-bold")
                     view.group(group)
                     view.fields(GAINS[stage])
+                    self.units[stage] = testid(ui.label("").classes("text-sm text-gray-600"), f"units-{stage}")
                     testid(ui.button("gains from the presets", on_click=lambda s=stage: self._presets(s)).props("flat dense"), f"presets-{stage}")
 
     def _presets(self, stage: str) -> None:
@@ -133,6 +144,11 @@ class MainPage:
         self.live.changed()
 
     def _configured(self, result) -> None:
+        from mvsim.controllers import REGISTRY
+
+        for stage, label in getattr(self, "units", {}).items():
+            per_sample = REGISTRY[getattr(self.config.controller, stage).name].per_sample_gains
+            label.text = GAIN_UNITS[stage, per_sample]
         self.simulation.summary(self.live.error)
 
     def command(self, extra: list[str]) -> str:
