@@ -8,7 +8,7 @@ import pytest
 from omegaconf import OmegaConf
 
 import mvsim
-from mvsim import api, cli, vbfm
+from mvsim import api, vbfm
 from mvsim.app import params as P
 from mvsim.app.worker import Job
 from mvsim.config import ConfigError

@@ -245,22 +245,32 @@ def test_playback_shows_frame_n_of_a_run(page, app, recorded):
     assert np.array_equal(_png(page, "playback-image"), expected)
 
 
-def test_playback_plays_to_the_end_at_the_chosen_speed(page, app, recorded):
+WATCH_CAPTION = """sel => { window.shown = new Set();
+  new MutationObserver(() => { const m = document.querySelector(sel).innerText.match(/^frame (\\d+) /); if (m) window.shown.add(+m[1]); })
+    .observe(document.querySelector(sel), {subtree: true, childList: true, characterData: true}); }"""
+
+
+@pytest.mark.parametrize("speed, shown", [("0.25x", "every"), ("4x", "few")])
+def test_playback_plays_to_the_end_at_the_chosen_speed(page, app, recorded, speed, shown):
     page.goto(app.url + "/")
     page.locator(_id("tab-playback")).click()
     page.locator(_id("playback-dir")).fill(str(recorded.path))
     page.locator(_id("playback-open")).click()
+    n = recorded.recording().count()
+    page.get_by_text(f"{n} frames").wait_for()
     page.locator(_id("playback-speed")).click()
-    page.get_by_role("option", name="0.5x", exact=True).click()
+    page.get_by_role("option", name=speed, exact=True).click()
+    page.evaluate(WATCH_CAPTION, _id("playback-caption"))
     page.locator(_id("playback-play")).click()
-    page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('frame ')", arg=_id("playback-caption"))
-    started = time.monotonic()
-    last = recorded.recording().count() - 1
-    page.wait_for_function("([sel, n]) => document.querySelector(sel).innerText.startsWith(`frame ${n} `)", arg=[_id("playback-caption"), last], timeout=60_000)
-    took = time.monotonic() - started
-    span = recorded.to_pandas()["t [s]"].iloc[-1]
-    assert took > 0.8 * span / 0.5  # played at half speed, not dumped
+    page.wait_for_function("([sel, n]) => document.querySelector(sel).innerText.startsWith(`frame ${n} `)", arg=[_id("playback-caption"), n - 1], timeout=60_000)
     page.get_by_role("button", name="Play").wait_for()  # it stopped at the end
+    frames = page.evaluate("Array.from(window.shown).sort((a, b) => a - b)")
+    assert frames[-1] == n - 1
+    # 12 pictures a second: at 0.25x a 30 Hz recording is shown frame by frame, at 4x most frames are skipped.
+    if shown == "every":
+        assert len(frames) >= 0.75 * n, frames
+    else:
+        assert len(frames) <= 0.5 * n, frames
 
 
 def test_a_calibration_from_the_app_writes_calibration_json_and_is_used(page, app):

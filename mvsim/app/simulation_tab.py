@@ -14,7 +14,7 @@ from nicegui import ui
 
 import mvsim
 from mvsim.app import params as P
-from mvsim.app.widgets import jpeg_url, testid
+from mvsim.app.widgets import JobControls, jpeg_url, testid
 from mvsim.app.worker import Job
 
 if TYPE_CHECKING:
@@ -26,7 +26,7 @@ LAMP = {"idle": "grey-5", "running": "amber-7", "passed": "green-6", "failed": "
 class SimulationTab:
     def __init__(self, page: "MainPage"):
         self.page = page
-        self.job: Job | None = None
+        self.controls = JobControls(self.poll, 0.2)
         self.stop_after: str | None = None
         self.switches: dict[str, ui.switch] = {}
         self.lamps: dict[str, ui.icon] = {}
@@ -50,11 +50,8 @@ class SimulationTab:
                             ui.label(P.STAGE_LABELS[stage]).classes("grow")
                             self.switches[stage] = testid(ui.switch(on_change=lambda e, s=stage: self._stop(s, e.value)), f"stop-{stage}")
                     with ui.row().classes("w-full items-center"):
-                        self.run_button = testid(ui.button("Run", icon="play_arrow", on_click=self.start), "run")
-                        self.cancel_button = testid(ui.button("Cancel", icon="stop", color="red", on_click=self.cancel).props("outline"), "cancel")
-                        self.cancel_button.disable()
-                    self.status = testid(ui.label("ready").classes("font-bold"), "status")
-                    self.progress = testid(ui.linear_progress(value=0, show_value=False).props("size=10px"), "progress")
+                        self.controls.buttons(self.start, "Run")
+                    self.controls.feedback("ready")
                 with ui.card().classes("w-full"):
                     ui.label("Summary").classes("text-lg font-bold")
                     self.summary_box = testid(ui.markdown("").classes("text-sm"), "summary")
@@ -69,8 +66,7 @@ class SimulationTab:
                     self.clock = testid(ui.label("").classes("font-mono"), "sim-time")
                 self.frame = testid(ui.image("").classes("w-[500px] h-[500px] border bg-gray-200"), "live-frame")
                 self.run_dir = testid(ui.label("").classes("text-sm font-mono break-all"), "run-dir")
-                self.log = ui.log(max_lines=200).classes("w-full h-48 text-xs")
-        self.timer = ui.timer(0.2, self.poll, active=False)
+                self.controls.log_box()
 
     # -- debug -----------------------------------------------------------------------------------
     def _stop(self, stage: str, on: bool) -> None:
@@ -104,8 +100,8 @@ class SimulationTab:
             f"`{self.page.command(self.extra())}`",
         ]
         self.summary_box.content = "\n".join(lines)
-        if self.job is None or not self.job.running:
-            self.run_button.enable() if error is None else self.run_button.disable()
+        if not self.controls.running:
+            self.controls.run_button.enable() if error is None else self.controls.run_button.disable()
 
     # -- running ---------------------------------------------------------------------------------
     def _lamp(self, stage: str, state: str) -> None:
@@ -114,36 +110,22 @@ class SimulationTab:
         lamp.props(f'color={LAMP[state]} data-state="{state}"')
 
     def start(self) -> None:
-        if self.page.live.error is not None or (self.job is not None and self.job.running):
+        if self.page.live.error is not None or self.controls.running:
             return
         for s in P.STAGES:
             self._lamp(s, "idle")
         run_dir = self.page.new_run_dir()
-        self.job = Job(self.page.overrides() + self.extra(), run_dir).start()
+        self.controls.started(Job(self.page.overrides() + self.extra(), run_dir).start(), "starting")
         self.run_dir.text = f"run directory: {run_dir}"
-        self.status.text = "starting"
-        self.progress.value = 0
-        self.log.clear()
-        self.run_button.disable()
-        self.cancel_button.enable()
-        self.timer.activate()
-
-    def cancel(self) -> None:
-        if self.job is not None:
-            self.job.cancel()
-            self.status.text = "cancelling"
 
     def _planned(self) -> list[str]:
         stages = list(P.STAGES)
         return stages[: stages.index(self.stop_after) + 1] if self.stop_after else stages
 
     def poll(self) -> None:
-        if self.job is None:
+        if self.controls.job is None:
             return
-        live = self.job.poll()
-        for line in live.log:
-            self.log.push(line)
-        live.log.clear()
+        live = self.controls.poll()
         if live.jpeg is not None:
             self.frame.set_source(jpeg_url(live.jpeg))
             live.jpeg = None
@@ -153,30 +135,27 @@ class SimulationTab:
             self.true.text = "-" if live.true_force is None else f"{live.true_force * 1e6:.2f} uN"
         planned = self._planned()
         if live.phase == "calibration":
-            self.status.text = f"calibrating first ({live.stage.replace('_', ' ')})"
+            self.controls.status.text = f"calibrating first ({live.stage.replace('_', ' ')})"
         elif live.stages:
             current = live.stages[-1]
             for s in live.stages[:-1]:
                 self._lamp(s, "passed")
             self._lamp(current, "running")
-            self.status.text = f"running: {P.STAGE_LABELS.get(current, current)}"
-            self.progress.value = (planned.index(current) if current in planned else 0) / len(planned)
+            self.controls.status.text = f"running: {P.STAGE_LABELS.get(current, current)}"
+            self.controls.progress.value = (planned.index(current) if current in planned else 0) / len(planned)
         if live.end is not None:
-            self._ended(live.end)
+            self._ended(live)
 
-    def _ended(self, end: dict) -> None:
-        self.timer.deactivate()
-        self.cancel_button.disable()
-        self.run_button.enable()
-        run = mvsim.load(end["run_dir"])
+    def _ended(self, live) -> None:
+        run = mvsim.load(live.end["run_dir"])
         metrics = run.metrics or {}
         failed = metrics.get("failed_stage")
         # An interrupted run's metrics.json names only where it stopped: the stages seen live came before.
-        ran = set(metrics.get("stages") or self.job.live.stages)
+        ran = set(metrics.get("stages") or live.stages)
         for s in P.STAGES:
             self._lamp(s, "failed" if s == failed else "passed" if s in ran else "idle")
         passed = [s for s in P.STAGES if self.state[s] == "passed"]
-        self.progress.value = len(passed) / len(self._planned())
-        self.status.text = f"{run.status}" + (f": {run.reason}" if run.reason else "")
-        self.job = None
+        self.controls.progress.value = len(passed) / len(self._planned())
+        self.controls.status.text = f"{run.status}" + (f": {run.reason}" if run.reason else "")
+        self.controls.ended()
         self.page.ran(run.path)

@@ -14,7 +14,7 @@ from nicegui import ui
 
 import mvsim
 from mvsim import sweep
-from mvsim.app.widgets import header, testid
+from mvsim.app.widgets import JobControls, header, testid
 from mvsim.app.worker import Job
 
 DONE = {"completed", "failed", "rejected", "interrupted", "error", "lost", "broken"}
@@ -23,7 +23,7 @@ DONE = {"completed", "failed", "rejected", "interrupted", "error", "lost", "brok
 class SweepsPage:
     def __init__(self, out: Path, reports: Path):
         self.out, self.reports = out, reports
-        self.job: Job | None = None
+        self.controls = JobControls(self.poll, 0.5, "sweep-")
         self.experiments = mvsim.experiments()
 
     def build(self) -> None:
@@ -36,69 +36,49 @@ class SweepsPage:
                                          rows=rows, row_key="name", selection="single").props("dense wrap-cells").classes("max-w-5xl"), "experiments")
             with ui.row().classes("items-end gap-4"):
                 self.extra = testid(ui.input("extra overrides (space-separated)", placeholder="sample_hz=20 record.images=none").classes("w-[32rem]"), "sweep-extra")
-                self.run_button = testid(ui.button("Run sweep", icon="play_arrow", on_click=self.start), "sweep-run")
-                self.cancel_button = testid(ui.button("Cancel", icon="stop", color="red", on_click=self.cancel).props("outline"), "sweep-cancel")
-                self.cancel_button.disable()
-            self.status = testid(ui.label("choose an experiment").classes("font-bold"), "sweep-status")
-            self.progress = testid(ui.linear_progress(value=0, show_value=False).props("size=14px"), "sweep-progress")
+                self.controls.buttons(self.start, "Run sweep")
+            self.controls.feedback("choose an experiment")
             self.report_link = testid(ui.link("", "#", new_tab=True), "sweep-report")
             self.report_link.visible = False
-            self.log = ui.log(max_lines=300).classes("w-full h-64 text-xs")
-        self.timer = ui.timer(0.5, self.poll, active=False)
+            self.controls.log_box("h-64")
 
     def start(self) -> None:
-        if self.job is not None and self.job.running:
+        if self.controls.running:
             return
         chosen = self.table.selected
         if not chosen:
-            self.status.text = "choose an experiment first"
+            self.controls.status.text = "choose an experiment first"
             return
         name = chosen[0]["name"]
         stamp = f"{_dt.datetime.now():%Y-%m-%d/%H-%M-%S}-{secrets.token_hex(3)}"
         sweep_dir = self.out / "app" / "multirun" / f"{stamp}-{name}"
         report = self.reports / f"{stamp.replace('/', '_')}-{name}"
         extra = [o for o in (self.extra.value or "").split() if o]
-        self.job = Job([f"experiment={name}", *extra], sweep_dir, kind="sweep", report=report).start()
         self.name = name
-        self.status.text = f"{name}: starting in {sweep_dir}"
-        self.progress.value = 0
         self.report_link.visible = False
-        self.log.clear()
-        self.run_button.disable()
-        self.cancel_button.enable()
-        self.timer.activate()
-
-    def cancel(self) -> None:
-        if self.job is not None:
-            self.job.cancel()
-            self.status.text = "cancelling"
+        self.controls.started(Job([f"experiment={name}", *extra], sweep_dir, kind="sweep", report=report).start(), f"{name}: starting in {sweep_dir}")
 
     def poll(self) -> None:
-        if self.job is None:
+        if self.controls.job is None:
             return
-        live = self.job.poll()
-        for line in live.log:
-            self.log.push(line)
-        live.log.clear()
-        outcomes = sweep.job_outcomes(self.job.out) or []
+        out = self.controls.job.out
+        live = self.controls.poll()
+        outcomes = sweep.job_outcomes(out) or []
         done = sum(1 for o in outcomes if o.status in DONE)
         if outcomes:
-            self.progress.value = done / len(outcomes)
-            self.status.text = f"{self.name}: {done} of {len(outcomes)} runs done"
+            self.controls.progress.value = done / len(outcomes)
+            self.controls.status.text = f"{self.name}: {done} of {len(outcomes)} runs done"
         if live.end is None:
             return
-        self.timer.deactivate()
-        self.cancel_button.disable()
-        self.run_button.enable()
+        self.controls.ended()
         end = live.end
         text, _ = sweep.summary(outcomes) if outcomes else ("no jobs", 0)
-        self.status.text = f"{self.name}: {end['status']}: {text}"
+        self.controls.status.text = f"{self.name}: {end['status']}: {text}"
         if end.get("report"):
             rel = Path(end["report"]).relative_to(self.reports)
             self.report_link.text = f"open the report ({rel}/index.html)"
             self.report_link.props(f'href="/reports/{rel.as_posix()}/index.html"')
             self.report_link.visible = True
-        self.job = None
 
 
 def page(out: Path, reports: Path) -> None:

@@ -205,3 +205,60 @@ class LiveForm:
         if self.general is not None:
             self.general.text = general
         self.view.show(self.form.texts(self.config), errors)
+
+
+class JobControls:
+    """Run and Cancel, a status line, a progress bar and a log for a :class:`~mvsim.app.worker.Job`.
+
+    The page draws the pieces where it wants them (:meth:`buttons`, :meth:`feedback`);
+    ``poll()`` is called every ``interval`` s while a job runs.
+    """
+
+    def __init__(self, poll: Callable, interval: float, name: str = ""):
+        self.job = None
+        self._poll, self._interval, self._name = poll, interval, name
+
+    def buttons(self, start: Callable, label: str) -> None:
+        self.run_button = testid(ui.button(label, icon="play_arrow", on_click=start), f"{self._name}run")
+        self.cancel_button = testid(ui.button("Cancel", icon="stop", color="red", on_click=self.cancel).props("outline"), f"{self._name}cancel")
+        self.cancel_button.disable()
+        self.timer = ui.timer(self._interval, self._poll, active=False)
+
+    def feedback(self, status: str) -> None:
+        self.status = testid(ui.label(status).classes("font-bold"), f"{self._name}status")
+        self.progress = testid(ui.linear_progress(value=0, show_value=False).props("size=12px"), f"{self._name}progress")
+
+    def log_box(self, height: str = "h-48") -> None:
+        self.log = ui.log(max_lines=300).classes(f"w-full {height} text-xs")
+
+    @property
+    def running(self) -> bool:
+        return self.job is not None and self.job.running
+
+    def started(self, job, status: str) -> None:
+        self.job = job
+        self.status.text = status
+        self.progress.value = 0
+        self.log.clear()
+        self.run_button.disable()
+        self.cancel_button.enable()
+        self.timer.activate()
+
+    def cancel(self) -> None:
+        if self.job is not None:
+            self.job.cancel()
+            self.status.text = "cancelling"
+
+    def poll(self):
+        """The job's :class:`~mvsim.app.worker.Live`, its log lines moved to the log box."""
+        live = self.job.poll()
+        for line in live.log:
+            self.log.push(line)
+        live.log.clear()
+        return live
+
+    def ended(self) -> None:
+        self.timer.deactivate()
+        self.cancel_button.disable()
+        self.run_button.enable()
+        self.job = None
