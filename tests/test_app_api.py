@@ -210,3 +210,12 @@ def test_a_recording_gives_frame_n_with_its_state(tmp_path):
     assert img.shape == frames[5][1].shape + (3,)
     with pytest.raises(Exception, match="valid frames are 0 to"):
         rec.frame(len(frames))
+
+
+def test_a_job_whose_page_is_gone_finishes_and_exits(tmp_path):
+    # Nobody polls it: without detach() its live frames fill the pipe and the worker never exits.
+    job = Job(["vbfm.calibration=paper", "hold.duration=0.5"], tmp_path / "r").start()
+    job.detach()
+    job.process.join(120)
+    assert not job.process.is_alive()
+    assert json.loads((tmp_path / "r" / "status.json").read_text())["status"] == "completed"

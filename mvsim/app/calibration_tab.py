@@ -71,6 +71,7 @@ class CalibrationTab:
         self.velocity.error = None
         run_dir = self.page.new_run_dir()
         self.job = Job(overrides, run_dir).start()
+        ui.context.client.on_delete(self.job.detach)  # the tab closed: the calibration finishes unseen
         self.status.text = f"calibrating in {run_dir}"
         self.run_button.disable()
         self.timer.activate()

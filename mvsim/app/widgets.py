@@ -237,6 +237,7 @@ class JobControls:
 
     def started(self, job, status: str) -> None:
         self.job = job
+        ui.context.client.on_delete(job.detach)  # the tab closed: the job finishes unseen
         self.status.text = status
         self.progress.value = 0
         self.log.clear()

@@ -18,6 +18,7 @@ import multiprocessing as mp
 import os
 import queue as queue_mod
 import signal
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -201,6 +202,23 @@ class Job:
         """Stop the job as Ctrl-C would: it records itself as interrupted."""
         if self.process.is_alive() and self.process.pid is not None:
             os.kill(self.process.pid, signal.SIGTERM)
+
+    def detach(self) -> None:
+        """Nobody shows this job any more (its page was closed): let it finish on its own.
+
+        The queue is drained in a thread until the process ends, so that a full pipe
+        never holds the worker at its exit; the run directory ends as it would have.
+        """
+        def drain() -> None:
+            while self.process.is_alive() or not self._q.empty():
+                try:
+                    self._q.get(timeout=0.5)
+                except queue_mod.Empty:
+                    continue
+            self.process.join()
+
+        if self.process.is_alive():
+            threading.Thread(target=drain, name=f"mvsim-app-drain-{self.process.pid}", daemon=True).start()
 
     def join(self, timeout: float | None = None) -> Live:
         """Wait for the end (tests and shutdown); the final :class:`Live`."""
