@@ -22,6 +22,7 @@ import datetime as _dt
 import functools
 import logging
 import secrets
+import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterator, Sequence
@@ -130,17 +131,21 @@ def find(dirs: Sequence[str | Path]) -> list[Run]:
     return [_from_info(i) for i in runs_api.find([Path(d) for d in dirs])]
 
 
+_HYDRA = threading.Lock()  # Hydra's global state: one composition at a time (the app composes from worker threads)
+
+
 def _hydra_compose(overrides: list[str]):
     from hydra import compose as hydra_compose, initialize_config_module
     from hydra.core.global_hydra import GlobalHydra
 
     from mvsim.config import register_configs
 
-    register_configs()
-    if GlobalHydra.instance().is_initialized():
-        return hydra_compose(config_name="config", overrides=overrides)
-    with initialize_config_module(config_module="mvsim.conf", version_base="1.3"):
-        return hydra_compose(config_name="config", overrides=overrides)
+    with _HYDRA:
+        register_configs()
+        if GlobalHydra.instance().is_initialized():
+            return hydra_compose(config_name="config", overrides=overrides)
+        with initialize_config_module(config_module="mvsim.conf", version_base="1.3"):
+            return hydra_compose(config_name="config", overrides=overrides)
 
 
 @functools.lru_cache(maxsize=1)
@@ -229,7 +234,7 @@ def configure(overrides: Sequence[str] | None = None):
     except ConfigError:
         raise
     except (HydraException, OmegaConfBaseException, yaml.YAMLError) as exc:
-        key, sep, rule = cli._one_line(exc).partition(": ")
+        key, sep, rule = cli._one_line(exc, list(overrides or [])).partition(": ")
         raise (ConfigError(key, rule) if sep else ConfigError("config", key)) from exc
 
 

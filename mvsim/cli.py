@@ -256,8 +256,11 @@ def _missing_option(exc: HydraException) -> str | None:
     return f"{key}: no option {option!r} (choose from {', '.join(names)})"
 
 
-def _one_line(exc: BaseException) -> str:
-    """One line for an error of Hydra, OmegaConf or YAML: the key, or the file and line, first."""
+def _one_line(exc: BaseException, argv: list[str] | None = None) -> str:
+    """One line for an error of Hydra, OmegaConf or YAML: the key, or the file and line, first.
+
+    ``argv``: the overrides given (the command line's arguments by default), where a parse error is looked for.
+    """
     import yaml
     from hydra.errors import OverrideParseException
 
@@ -301,7 +304,8 @@ def _one_line(exc: BaseException) -> str:
         m = re.match(r"Error parsing override '(.+)'$", parts[0])
         detail = parts[1] if m and len(parts) > 1 else parts[0]
         at = re.search(r"at input '(.+)'", parts[0])
-        arg = m.group(1) if m else next((a for a in sys.argv[1:] if at.group(1) in a), None) if at else None
+        given = sys.argv[1:] if argv is None else argv
+        arg = m.group(1) if m else next((a for a in given if at.group(1) in a), None) if at else None
         if arg and "=" in arg:
             return f"{arg.split('=', 1)[0].lstrip('+~')}: cannot parse {arg!r}: {detail}"
     return "; ".join(parts) or type(exc).__name__

@@ -164,6 +164,22 @@ STAGE_CHOICES = {
 }
 
 
+# The gains' units, as conf/controller/*/*.yaml give them: (stage, per-sample form) -> text.
+GAIN_UNITS = {
+    ("gripper", False): "kp 1/s, ki 1/s^2, kd dimensionless (position error in m -> velocity in m/s)",
+    ("gripper", True): "per sample, dimensionless (position increment per period)",
+    ("jaw", False): "kp 1/s (gap in m -> jaw velocity in m/s)",
+    ("jaw", True): "per sample, dimensionless",
+    ("force", False): "kp m/(N s), ki m/(N s^2), kd m/N (force error in N -> jaw closing velocity in m/s)",
+    ("force", True): "per sample, m/N (jaw position increment per period)",
+}
+
+
+def gain_units(stage: str, name: str) -> str:
+    """The units of controller ``name``'s gains in ``stage`` (gripper, jaw, force)."""
+    return GAIN_UNITS[stage, REGISTRY[name].per_sample_gains]
+
+
 def gains_for(cfg: ControllerStageConfig, sample_hz: float) -> PIDGains:
     """The preset gains at ``sample_hz``, then the overrides.
 

@@ -23,7 +23,7 @@ from conftest import run_mvsim
     ["experiment=robustness", "sample_hz=20"],
     ["controller/force=pi", "controller.force.gains.kp=2", "actuator=piezo"],
     ["task=preview", "camera.resolution=[800,600]", "stop_after=hold", "seed=0"],
-    ["++faults.latency=1"],  # not a plain value override: Hydra whole
+    ["+start=below", "gripper.angle=0.1"],
 ])
 def test_the_fast_composition_is_hydras(overrides):
     fast = OmegaConf.to_container(api.compose(overrides))
@@ -43,6 +43,7 @@ def test_the_cached_composition_is_not_changed_by_a_value_override():
     "camera=foo",
     "camera.nokey=1",
     "object.diameter=0",
+    "camera.position=[5,,0.05]",  # does not parse
 ])
 def test_configure_raises_the_command_lines_message_on_its_key(bad, tmp_path):
     with pytest.raises(ConfigError) as err:
@@ -120,6 +121,42 @@ def test_a_form_shows_the_configs_values_in_display_units_and_edits_as_overrides
     assert mvsim.configure(["task=preview", *form.overrides(config)]).camera.position == [0.005, -0.0002, 0.045]
 
 
+def test_editing_one_element_of_a_list_keeps_the_others_and_their_type():
+    form = P.Form(P.SCENE, [P.CAMERA])
+    config = mvsim.configure(["task=preview"])
+    form.edited["camera.resolution[0]"] = "800"
+    assert form.overrides(config) == ["camera.resolution=[800,1000]"]
+    assert mvsim.configure(["task=preview", *form.overrides(config)]).camera.resolution == [800, 1000]
+
+
+def test_an_error_on_a_list_element_belongs_to_its_field():
+    form = P.Form(P.SCENE, [P.CAMERA])
+    form.edited["camera.position[2]"] = "1"  # mm: below the gripper's plane
+    with pytest.raises(ConfigError) as err:
+        mvsim.configure(["task=preview", *form.overrides(mvsim.configure(["task=preview"]))])
+    assert err.value.key == "camera.position[2]"
+    assert form.field_of(err.value.key) == ["camera.position[2]"]
+    assert form.field_of("camera.position") == ["camera.position[2]", "camera.position[0]", "camera.position[1]"]
+
+
+def test_a_new_controller_type_drops_the_gains_typed_for_the_old():
+    base = mvsim.configure([])
+    form = P.Form(P.controller_params("force") + P.controller_params("gripper"), P.controller_groups(base))
+    form.edited.update({"controller.force.gains.kp": "2", "controller.gripper.gains.kp": "0.2"})
+    form.choose("controller/force", "incremental_pid")
+    assert form.edited == {"controller.gripper.gains.kp": "0.2"}
+    assert form.overrides(base) == ["controller/force=incremental_pid", "controller.gripper.gains.kp=0.2"]
+
+
+def test_a_start_preset_is_added_to_the_defaults():
+    form = P.Form(P.SCENE, [P.START])
+    base = mvsim.configure([])
+    assert form.overrides(base) == []
+    form.choose("start", "below")
+    assert form.overrides(base) == ["+start=below"]
+    assert mvsim.configure(form.overrides(base)).gripper.position == [0.0, -1.0e-3, 5.0e-3]
+
+
 def test_a_typed_value_that_is_no_number_reaches_the_command_line_as_typed():
     form = P.Form(P.SCENE, [P.CAMERA])
     form.edited["camera.pixel_size"] = "1e-6 m"
@@ -148,6 +185,16 @@ def test_a_saved_config_runs_with_mvsim_as_is_and_loads_back(tmp_path):
     again.load(path)
     assert again.choice["camera"] == "microscope"
     assert again.edited == {"camera.zoom.focal_length": "30", "object.diameter": "420", "gripper.position[1]": "0.5"}
+
+
+def test_a_saved_config_may_not_shadow_a_shipped_experiment(tmp_path):
+    form = P.Form(P.SCENE, [P.CAMERA])
+    with pytest.raises(ValueError, match="shipped experiment"):
+        P.save_experiment(form, mvsim.configure(["task=preview"]), tmp_path, "showcase", "x")
+    (tmp_path / "experiment").mkdir()
+    (tmp_path / "experiment" / "showcase.yaml").write_text("# @package _global_\nseed: 3\n")
+    with pytest.raises(ConfigError, match="shipped experiment"):
+        form.load(tmp_path / "experiment" / "showcase.yaml")
 
 
 def test_loading_a_broken_config_says_why(tmp_path):

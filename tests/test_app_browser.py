@@ -58,10 +58,16 @@ def app(tmp_path_factory):
             if proc.poll() is not None or time.monotonic() > deadline:
                 pytest.fail(f"mvsim-app did not start: {(root / 'app.log').read_text()}")
             time.sleep(0.3)
-    yield SimpleNamespace(url=url, root=root, log=root / "app.log")
+    yield SimpleNamespace(url=url, root=root, log=root / "app.log", port=port)
     proc.terminate()
-    proc.wait(20)
-    log.close()
+    try:
+        proc.wait(30)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait(10)
+        raise
+    finally:
+        log.close()
 
 
 @pytest.fixture(scope="module")
@@ -102,6 +108,10 @@ def _png(page, name: str) -> np.ndarray:
     src = page.locator(f"{_id(name)} img").get_attribute("src")
     assert src.startswith("data:image/png;base64,")
     return cv2.imdecode(np.frombuffer(base64.b64decode(src.split(",", 1)[1]), np.uint8), cv2.IMREAD_COLOR)
+
+
+def test_the_app_says_where_it_serves(app):
+    assert f"mvsim-app: serving on http://127.0.0.1:{app.port}/" in app.log.read_text()
 
 
 # -- the Image Generation Simulator -----------------------------------------------------------------
@@ -214,9 +224,12 @@ def test_the_gains_follow_the_sample_frequencys_presets_until_typed(page, app):
 def test_cancel_stops_a_run_and_it_says_interrupted(page, app):
     page.goto(app.url + "/")
     page.locator(_id("field-vbfm.calibration")).fill("paper")
+    page.locator(_id("tab-force")).click()
+    page.locator(_id("field-hold.duration")).fill("30")
+    page.locator(_id("tab-simulation")).click()
+    page.get_by_text("hold.duration=30.0").wait_for()
     page.locator(_id("run")).click()
-    page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('running: camera control') || document.querySelector(sel).innerText.startsWith('running: jaw')",
-                           arg=_id("status"), timeout=RUN_TIMEOUT_MS)
+    page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('running: hold')", arg=_id("status"), timeout=RUN_TIMEOUT_MS)
     page.locator(_id("cancel")).click()
     page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('interrupted')", arg=_id("status"), timeout=60_000)
     run_dir = Path(page.locator(_id("run-dir")).inner_text().removeprefix("run directory: ").strip())
@@ -245,13 +258,14 @@ def test_playback_shows_frame_n_of_a_run(page, app, recorded):
     assert np.array_equal(_png(page, "playback-image"), expected)
 
 
-WATCH_CAPTION = """sel => { window.shown = new Set();
-  new MutationObserver(() => { const m = document.querySelector(sel).innerText.match(/^frame (\\d+) /); if (m) window.shown.add(+m[1]); })
+WATCH_CAPTION = """sel => { window.shown = [];
+  new MutationObserver(() => { const m = document.querySelector(sel).innerText.match(/^frame \\d+ \\| t = ([0-9.]+) s/);
+    if (m) window.shown.push([performance.now() / 1000, +m[1]]); })
     .observe(document.querySelector(sel), {subtree: true, childList: true, characterData: true}); }"""
 
 
-@pytest.mark.parametrize("speed, shown", [("0.25x", "every"), ("4x", "few")])
-def test_playback_plays_to_the_end_at_the_chosen_speed(page, app, recorded, speed, shown):
+@pytest.mark.parametrize("speed", [0.25, 1.0])
+def test_playback_plays_to_the_end_at_the_chosen_speed(page, app, recorded, speed):
     page.goto(app.url + "/")
     page.locator(_id("tab-playback")).click()
     page.locator(_id("playback-dir")).fill(str(recorded.path))
@@ -259,18 +273,17 @@ def test_playback_plays_to_the_end_at_the_chosen_speed(page, app, recorded, spee
     n = recorded.recording().count()
     page.get_by_text(f"{n} frames").wait_for()
     page.locator(_id("playback-speed")).click()
-    page.get_by_role("option", name=speed, exact=True).click()
+    page.get_by_role("option", name=f"{speed:g}x", exact=True).click()
     page.evaluate(WATCH_CAPTION, _id("playback-caption"))
     page.locator(_id("playback-play")).click()
     page.wait_for_function("([sel, n]) => document.querySelector(sel).innerText.startsWith(`frame ${n} `)", arg=[_id("playback-caption"), n - 1], timeout=60_000)
     page.get_by_role("button", name="Play").wait_for()  # it stopped at the end
-    frames = page.evaluate("Array.from(window.shown).sort((a, b) => a - b)")
-    assert frames[-1] == n - 1
-    # 12 pictures a second: at 0.25x a 30 Hz recording is shown frame by frame, at 4x most frames are skipped.
-    if shown == "every":
-        assert len(frames) >= 0.75 * n, frames
-    else:
-        assert len(frames) <= 0.5 * n, frames
+    shown = np.array(page.evaluate("window.shown"))
+    wall, sim = shown[:, 0] - shown[0, 0], shown[:, 1] - shown[0, 1]
+    assert sim[-1] == pytest.approx(recorded.to_pandas()["t [s]"].iloc[-1], abs=1e-3)
+    # Simulated time against the browser's clock: its slope is the speed (the page keeps to it by skipping frames).
+    slope = np.polyfit(wall, sim, 1)[0]
+    assert slope == pytest.approx(speed, rel=0.35), shown
 
 
 def test_a_calibration_from_the_app_writes_calibration_json_and_is_used(page, app):

@@ -23,8 +23,9 @@ def build(out: Path, reports: Path, configs: Path) -> None:
     matplotlib.use("Agg")  # figures are drawn into PNGs, in worker threads
     from nicegui import app, ui
 
-    from mvsim.app import main_page, preview_page, sweeps_page
+    from mvsim.app import main_page, preview_page, sweeps_page, worker
 
+    app.on_shutdown(worker.shutdown)
     reports.mkdir(parents=True, exist_ok=True)
     app.add_static_files("/reports", str(reports))
 

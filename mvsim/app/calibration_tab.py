@@ -13,7 +13,7 @@ from nicegui import run, ui
 
 import mvsim
 from mvsim import vbfm
-from mvsim.app.widgets import FIGURES, figure_url, testid
+from mvsim.app.widgets import FIGURES, JobControls, figure_url, testid
 from mvsim.app.worker import Job
 from mvsim.config import ConfigError
 
@@ -36,66 +36,64 @@ def _figure(run_dir):
 class CalibrationTab:
     def __init__(self, page: "MainPage"):
         self.page = page
-        self.job: Job | None = None
+        self.controls = JobControls(self.poll, 0.3, "cal-")
         self.result = None  # the calibration.json of the last calibration that completed
 
     def build(self) -> None:
         with ui.row().classes("w-full items-end gap-4"):
             v = self.page.config.calibration.jaw_velocity
             self.velocity = testid(ui.input("jaw velocity [um/s]", value=f"{v * 1e6:g}").classes("w-40"), "cal-velocity")
-            self.run_button = testid(ui.button("Run calibration", icon="play_arrow", on_click=self.start), "cal-run")
+            self.controls.buttons(self.start, "Run calibration")
             self.use_button = testid(ui.button("Use this calibration", icon="check", on_click=self.use).props("outline"), "cal-use")
             self.use_button.disable()
-        self.status = testid(ui.label("The squeeze runs with the parameters of the other tabs (camera, object, gripper).").classes("text-sm"), "cal-status")
+        self.controls.feedback("The squeeze runs with the parameters of the other tabs (camera, object, gripper).")
         self.fit = testid(ui.label("").classes("font-mono"), "cal-fit")
-        self.image = testid(ui.image("").classes("w-[720px]"), "cal-figure")
-        self.timer = ui.timer(0.3, self.poll, active=False)
+        with ui.row().classes("w-full no-wrap items-start gap-6"):
+            self.image = testid(ui.image("").classes("w-[720px] shrink-0"), "cal-figure")
+            with ui.column().classes("grow"):
+                self.controls.log_box("h-64")
 
     def overrides(self) -> list[str]:
         try:
-            v = float(self.velocity.value) * 1e-6
+            v = repr(float(self.velocity.value) * 1e-6)
         except (TypeError, ValueError):
-            return [*self.page.overrides(), f"calibration.jaw_velocity={self.velocity.value}", "task=calibration"]
-        return [*self.page.overrides(), f"calibration.jaw_velocity={v!r}", "task=calibration"]
+            v = self.velocity.value  # as typed: the command line's message says why not
+        return [*self.page.overrides(), f"calibration.jaw_velocity={v}", "task=calibration"]
 
     def start(self) -> None:
-        if self.job is not None:
+        if self.controls.running:
             return
         overrides = self.overrides()
         try:
             mvsim.configure(overrides)
         except ConfigError as exc:
             self.velocity.error = str(exc) if exc.key == "calibration.jaw_velocity" else None
-            self.status.text = f"not started: {exc}"
+            self.controls.status.text = f"not started: {exc}"
             return
         self.velocity.error = None
         run_dir = self.page.new_run_dir()
-        self.job = Job(overrides, run_dir).start()
-        ui.context.client.on_delete(self.job.detach)  # the tab closed: the calibration finishes unseen
-        self.status.text = f"calibrating in {run_dir}"
-        self.run_button.disable()
-        self.timer.activate()
+        self.controls.started(Job(overrides, run_dir).start(), f"calibrating in {run_dir}")
 
     async def poll(self) -> None:
-        if self.job is None:
+        job = self.controls.job
+        if job is None:
             return
-        live = self.job.poll()
+        live = self.controls.poll()
         if live.end is None:
             if live.stage:
-                self.status.text = f"calibrating: {live.stage.replace('_', ' ')}, t = {live.t:.2f} s"
+                self.controls.status.text = f"calibrating: {live.stage.replace('_', ' ')}, t = {live.t:.2f} s"
             return
-        self.timer.deactivate()
-        job, self.job = self.job, None
-        self.run_button.enable()
+        self.controls.ended()
         if live.end["status"] != "completed":
-            self.status.text = f"calibration {live.end['status']}: {live.end.get('reason')}"
+            self.controls.status.text = f"calibration {live.end['status']}: {live.end.get('reason')}"
             return
         cal, url = await run.io_bound(_figure, job.out)
         self.result = job.out / "calibration.json"
         self.image.set_source(url)
         self.fit.text = (f"F = {cal.slope_N_per_m:.4f} L + {cal.intercept_N:.7f}  (N, m)   r2 = {cal.r2:.6f}   n = {cal.n_points}   "
                          f"slope vs stiffness {(-cal.slope_N_per_m / self.page.config.object.stiffness - 1) * 100:+.3f} %")
-        self.status.text = f"wrote {self.result}"
+        self.controls.status.text = f"wrote {self.result}"
+        self.controls.progress.value = 1.0
         self.use_button.enable()
 
     def use(self) -> None:
@@ -103,4 +101,4 @@ class CalibrationTab:
             return
         self.page.form.edited["vbfm.calibration"] = str(self.result)
         self.page.live.changed()
-        self.status.text = f"episodes now use {self.result} (vbfm.calibration)"
+        self.controls.status.text = f"episodes now use {self.result} (vbfm.calibration)"

@@ -30,15 +30,6 @@ CAMERA = [p for p in P.SCENE if p.key.startswith("camera.")] + P.CAMERA_MORE + [
 ]
 GAINS = {s: P.controller_params(s) for s in ("gripper", "jaw", "force")}
 SAMPLE_HZ = P.RUN[0]
-# (stage, per-sample form) -> the gains' units (conf/controller/*/*.yaml)
-GAIN_UNITS = {
-    ("gripper", False): "kp 1/s, ki 1/s^2, kd dimensionless (position error in m -> velocity in m/s)",
-    ("gripper", True): "per sample, dimensionless (position increment per period)",
-    ("jaw", False): "kp 1/s (gap in m -> jaw velocity in m/s)",
-    ("jaw", True): "per sample, dimensionless",
-    ("force", False): "kp m/(N s), ki m/(N s^2), kd m/N (force error in N -> jaw closing velocity in m/s)",
-    ("force", True): "per sample, m/N (jaw position increment per period)",
-}
 
 
 def _work(overrides: list[str]):
@@ -52,7 +43,7 @@ class MainPage:
     def __init__(self, out: Path, configs: Path):
         base = mvsim.configure([])
         self.out, self.configs = out, configs
-        self.groups = [P.CAMERA, P.ACTUATOR, *P.controller_groups(base)]
+        self.groups = [P.CAMERA, P.ACTUATOR, P.START, *P.controller_groups(base)]
         params = MODEL + INITIAL + CAMERA + [p for g in GAINS.values() for p in g] + P.FORCE + P.RUN
         self.form = P.Form(params, self.groups)
         self.live = LiveForm(self.form, _work, self._configured, base)
@@ -73,10 +64,10 @@ class MainPage:
     def new_run_dir(self) -> Path:
         return mvsim.api.default_run_dir(self.out, "app")
 
-    def ran(self, run_dir: Path) -> None:
+    async def ran(self, run_dir: Path) -> None:
         """A run of this page ended: playback and results show it."""
-        self.playback.open(run_dir)
-        self.results.open(run_dir)
+        await self.playback.open(run_dir)
+        await self.results.open(run_dir)
 
     # -- page ------------------------------------------------------------------------------------
     def build(self) -> None:
@@ -99,6 +90,8 @@ class MainPage:
             with ui.tab_panel(tab["Initialization"]):
                 with ui.card().classes("w-[32rem]"):
                     ui.label("Initial positions").classes("text-lg font-bold")
+                    view.group(P.START)
+                    ui.label("A start preset sets the gripper's position; a value typed below wins over it.").classes("text-sm text-gray-600")
                     view.fields(INITIAL)
             with ui.tab_panel(tab["Camera"]):
                 with ui.card().classes("w-[32rem]"):
@@ -130,7 +123,7 @@ class MainPage:
             ui.label("The gains follow the presets of each controller (10, 20, 30, 40 Hz, interpolated) "
                      "until you type one in.").classes("text-sm text-gray-600")
         with ui.row().classes("gap-6 items-start"):
-            for stage, group in zip(GAINS, self.groups[2:]):
+            for stage, group in zip(GAINS, self.groups[3:]):
                 with ui.card().classes("w-80"):
                     ui.label({"gripper": "Gripper position", "jaw": "Jaw position", "force": "Force control (and hold)"}[stage]).classes("text-lg font-bold")
                     view.group(group)
@@ -144,11 +137,10 @@ class MainPage:
         self.live.changed()
 
     def _configured(self, result) -> None:
-        from mvsim.controllers import REGISTRY
+        from mvsim.controllers import gain_units
 
         for stage, label in getattr(self, "units", {}).items():
-            per_sample = REGISTRY[getattr(self.config.controller, stage).name].per_sample_gains
-            label.text = GAIN_UNITS[stage, per_sample]
+            label.text = gain_units(stage, getattr(self.config.controller, stage).name)
         self.simulation.summary(self.live.error)
 
     def command(self, extra: list[str]) -> str:

@@ -20,6 +20,8 @@ from typing import Any
 
 import yaml
 
+from mvsim.config import Stage
+
 _GAIN = re.compile(r"^controller\.(gripper|jaw|force)\.gains\.(kp|ki|kd)$")
 
 
@@ -63,12 +65,23 @@ class Param:
 
 @dataclass(frozen=True)
 class Group:
-    """A config group choice (``camera``: ``ideal`` or ``microscope``)."""
+    """A config group choice (``camera``: ``ideal`` or ``microscope``).
+
+    A group the primary config does not list (``start``) is added (``+start=below``);
+    its ``default`` is ``NONE``.
+    """
 
     name: str
     label: str
     options: tuple[str, ...]
     default: str
+    added: bool = False
+
+    def override(self, choice: str) -> str:
+        return f"{'+' if self.added else ''}{self.name}={choice}"
+
+
+NONE = "(none)"
 
 
 def _get(obj: Any, key: str) -> Any:
@@ -136,12 +149,21 @@ class Form:
         for g in self.groups:
             self.choice.setdefault(g.name, g.default)
 
+    def choose(self, group: str, option: str) -> None:
+        """Choose ``option`` for ``group``; a new controller type drops the gains typed for the old one
+        (their units may differ: per sample or continuous)."""
+        if group.startswith("controller/") and option != self.choice.get(group):
+            stage = group.split("/", 1)[1]
+            for pid in [pid for pid in self.edited if pid.startswith(f"controller.{stage}.gains.")]:
+                del self.edited[pid]
+        self.choice[group] = option
+
     def param(self, pid: str) -> Param:
         return next(p for p in self.params if p.id == pid)
 
     def overrides(self, config) -> list[str]:
         """The command line's overrides for this form (a list is set whole: its other elements from ``config``)."""
-        out = list(self.fixed) + [f"{g.name}={self.choice[g.name]}" for g in self.groups if self.choice[g.name] != g.default]
+        out = list(self.fixed) + [g.override(self.choice[g.name]) for g in self.groups if self.choice[g.name] != g.default]
         lists: dict[str, dict[int, str]] = {}
         for pid, text in self.edited.items():
             p = self.param(pid)
@@ -152,7 +174,7 @@ class Form:
         for key, items in lists.items():
             base = list(_get(config, key))
             n = max(len(base), max(items) + 1)
-            values = [items.get(i, repr(float(base[i])) if i < len(base) else "null") for i in range(n)]
+            values = [items.get(i, repr(base[i]) if i < len(base) else "null") for i in range(n)]
             out.append(f"{key}=[{','.join(values)}]")
         return out
 
@@ -162,7 +184,8 @@ class Form:
 
     def field_of(self, key: str) -> list[str]:
         """The ids of the fields an error on config ``key`` belongs to (a group's error: the group)."""
-        ids = [p.id for p in self.params if p.key == key]
+        # A list element's error names the element (camera.position[2]); a list's, the list.
+        ids = [p.id for p in self.params if p.id == key or p.key == key]
         if not ids and any(g.name == key for g in self.groups):
             ids = [key]
         return ids
@@ -186,7 +209,7 @@ class Form:
             f"#   {command}",
         ]
         body: dict[str, Any] = {}
-        chosen = [{f"override /{g.name}": self.choice[g.name]} for g in self.groups if self.choice[g.name] != g.default]
+        chosen = [{f"{'' if g.added else 'override '}/{g.name}": self.choice[g.name]} for g in self.groups if self.choice[g.name] != g.default]
         if chosen:
             body["defaults"] = chosen
         body.update(tree)
@@ -199,6 +222,10 @@ class Form:
 
         path = Path(path)
         try:
+            check_name(path.stem)
+        except ValueError as exc:
+            raise ConfigError(str(path), str(exc)) from None
+        try:
             data = yaml.safe_load(path.read_text()) or {}
         except (OSError, yaml.YAMLError) as exc:
             raise ConfigError(str(path), f"cannot be read ({exc})") from exc
@@ -209,7 +236,7 @@ class Form:
                     name = k.removeprefix("override").strip().lstrip("/")
                     if name in choice:
                         choice[name] = str(v)
-        base = [f"{k}={v}" for k, v in choice.items() if v != next(g.default for g in self.groups if g.name == k)]
+        base = [g.override(choice[g.name]) for g in self.groups if choice[g.name] != g.default]
         loaded = api.configure([*self.fixed, f"hydra.searchpath=[file://{path.parent.parent.resolve()}]", f"experiment={path.stem}"])
         plain = api.configure([*self.fixed, *base])
         self.choice, self.edited = choice, {}
@@ -219,10 +246,23 @@ class Form:
                 self.edited[p.id] = display(p, v)
 
 
+def check_name(name: str) -> None:
+    """A saved experiment's name: a plain file name that no shipped experiment has (``--config-dir``
+    would put the saved one first, a Hydra search path the shipped one: the two would differ)."""
+    from mvsim import api
+
+    if not re.fullmatch(r"[A-Za-z0-9_-]+", name or ""):
+        raise ValueError("the name must be letters, digits, '_' and '-'")
+    if name in api.experiments():
+        raise ValueError(f"{name!r} is a shipped experiment (conf/experiment/{name}.yaml): choose another name")
+
+
 def save_experiment(form: Form, config, directory: Path, name: str, title: str, extra: str = "") -> tuple[Path, str]:
-    """Write ``directory/experiment/name.yaml``; returns the file and the command that runs it."""
-    if not re.fullmatch(r"[A-Za-z0-9_.-]+", name or ""):
-        raise ValueError("a name of letters, digits, '_', '-' and '.'")
+    """Write ``directory/experiment/name.yaml``; returns the file and the command that runs it.
+
+    ``config`` must be the valid config of the form (the file is what ``mvsim`` runs).
+    """
+    check_name(name)
     directory = Path(directory)
     command = f"mvsim --config-dir {directory} experiment={name}{extra}"
     path = directory / "experiment" / f"{name}.yaml"
@@ -271,8 +311,9 @@ def controller_groups(config) -> list[Group]:
     return [Group(f"controller/{s}", f"{s} controller", STAGE_CHOICES[s], getattr(config.controller, s).name) for s in ("gripper", "jaw", "force")]
 
 
-STAGES = ("gripper_position", "camera_control", "jaw_position", "force_control", "hold", "release")
-STAGE_LABELS = dict(zip(STAGES, ("gripper position", "camera control", "jaw position", "force control", "hold", "release")))
+STAGES = tuple(s.name for s in Stage)
+STAGE_LABELS = {s: s.replace("_", " ") for s in STAGES}
+START = Group("start", "start (conf/start)", (NONE, "paper", "below"), NONE, added=True)
 
 RUN = [
     Param("sample_hz", "sample frequency", "Hz", 1, 5, 100, 1),

@@ -33,11 +33,19 @@ def _caption(index: int, record: dict) -> str:
     return f"frame {index} | t = {record.get('t', float('nan')):.3f} s | {record.get('stage', '?')} | force measured {uN('measured.force')}, true {uN('true.contact_force')}"
 
 
+def _open(run_dir: Path):
+    """The run's recording and its number of frames (worker thread: it reads the whole file)."""
+    recording = mvsim.load(run_dir).recording()
+    return recording, recording.count()
+
+
 class PlaybackTab:
     def __init__(self, page: "MainPage"):
         self.page = page
         self.recording = None
         self.frames = None  # the iterator while playing
+        self.playing = 0  # which play the ticks belong to
+        self.pending = None  # a frame read but not yet due
         self.count = 0
 
     def build(self) -> None:
@@ -55,15 +63,15 @@ class PlaybackTab:
         self.image = testid(ui.image("").classes("w-[640px] border bg-gray-200"), "playback-image")
         self.timer = ui.timer(1.0 / PLAY_FPS, self._tick, active=False)
 
-    def open(self, run_dir: Path) -> None:
+    async def open(self, run_dir: Path) -> None:
         self.stop()
         self.dir.value = str(run_dir)
+        self.info.text = "reading"
         try:
-            self.recording = mvsim.load(run_dir).recording()
+            self.recording, self.count = await run.io_bound(_open, Path(run_dir))
         except PlaybackError as exc:
             self.recording, self.info.text = None, str(exc)
             return
-        self.count = self.recording.count()
         state = self.recording.state
         span = f", t = 0 to {state['t'].iloc[-1]:.2f} s" if "t" in state and len(state) else ""
         self.info.text = f"{self.count} frames{span}"
@@ -71,7 +79,7 @@ class PlaybackTab:
     async def show_frame(self) -> None:
         self.stop()
         if self.recording is None:
-            self.open(Path(self.dir.value))
+            await self.open(Path(self.dir.value))
             if self.recording is None:
                 return
         index = int(self.index.value or 0)
@@ -83,15 +91,16 @@ class PlaybackTab:
         self.image.set_source(data_url(img, ".png"))
         self.caption.text = _caption(index, record)
 
-    def toggle(self) -> None:
+    async def toggle(self) -> None:
         if self.frames is not None:
             self.stop()
             return
         if self.recording is None:
-            self.open(Path(self.dir.value))
+            await self.open(Path(self.dir.value))
             if self.recording is None:
                 return
-        self.frames = iter(self.recording)
+        self.playing += 1  # a tick of an earlier play that is still reading ends with it
+        self.frames, self.pending = iter(self.recording), None
         self.t0_wall, self.t0_sim = time.monotonic(), None
         self.play_button.text, self.play_button.icon = "Pause", "pause"
         self.timer.activate()
@@ -102,24 +111,41 @@ class PlaybackTab:
         if hasattr(self, "play_button"):
             self.play_button.text, self.play_button.icon = "Play", "play_arrow"
 
-    def _next(self, target: float | None):
-        """The last frame at or before simulated time ``target`` (the next one if None); None at the end."""
+    @staticmethod
+    def _advance(frames, pending, target: float | None):
+        """Read up to simulated time ``target``: (the last frame due by then or None, the first frame not yet due, ended).
+
+        ``pending`` is the frame read at the previous tick that was not due yet; with
+        ``target`` None the next frame is due.
+        """
         shown = None
-        for t, i, record, frame in self.frames:
-            shown = (t, i, record, frame)
-            if target is None or t >= target:
-                break
-        return shown
+        while True:
+            if pending is None:
+                pending = next(frames, None)
+                if pending is None:
+                    return shown, None, True
+            if target is not None and pending[0] > target:
+                return shown, pending, False
+            shown, pending = pending, None
+            if target is None:
+                return shown, None, False
 
     async def _tick(self) -> None:
         if self.frames is None:
             return
-        self.timer.deactivate()  # one frame at a time, however long reading it takes
+        self.timer.deactivate()  # one read at a time, however long it takes
+        play, frames = self.playing, self.frames
         speed = SPEEDS.get(self.speed.value, 1.0)
         target = None if self.t0_sim is None else self.t0_sim + (time.monotonic() - self.t0_wall) * speed
-        shown = await run.io_bound(self._next, target)
-        if shown is None or self.frames is None:
-            self.stop()
+        shown, pending, ended = await run.io_bound(self._advance, frames, self.pending, target)
+        if play != self.playing or self.frames is None:
+            return  # paused (or played again) while the frames were read
+        self.pending = pending
+        if shown is None:
+            if ended:
+                self.stop()
+            else:
+                self.timer.activate()
             return
         t, i, record, frame = shown
         if self.t0_sim is None:
@@ -127,4 +153,7 @@ class PlaybackTab:
         self.image.set_source(data_url(annotate(frame, record, i, bool(self.overlay.value)), ".jpg", 80))
         self.caption.text = _caption(i, record)
         self.index.value = i
-        self.timer.activate()
+        if ended:
+            self.stop()
+        else:
+            self.timer.activate()

@@ -12,7 +12,7 @@ import time
 from pathlib import Path
 
 import cv2
-from nicegui import ui
+from nicegui import run, ui
 
 import mvsim
 from mvsim.app import params as P
@@ -29,6 +29,8 @@ def _make(overrides: list[str]):
         p = mvsim.generate_images(overrides)
     except ConfigError as exc:
         return None, exc, None
+    except Exception as exc:  # a config that passes validation and still cannot be drawn: say so on the page
+        return None, ConfigError("config", f"cannot make the views: {type(exc).__name__}: {exc}"), None
     h, w = p.image.shape[:2]
     small = cv2.resize(p.image, (PREVIEW_WIDTH, int(round(h * PREVIEW_WIDTH / w))), interpolation=cv2.INTER_LINEAR)
     return p.config, None, (p, data_url(small, ".jpg", 88), time.perf_counter() - t0)
@@ -101,6 +103,9 @@ class PreviewPage:
         self.timing.text = f"views and resolutions made in {seconds * 1e3:.0f} ms"
 
     def save(self) -> None:
+        if self.live.error is not None:
+            self.file_note.text = f"not saved: {self.live.error}"
+            return
         try:
             path, command = P.save_experiment(self.form, self.live.config, Path(self.save_dir.value), self.save_name.value, "Image Generation Simulator scene", " task=preview")
         except (ValueError, OSError) as exc:
@@ -108,10 +113,10 @@ class PreviewPage:
             return
         self.file_note.text = f"saved {path}; run it with: {command}"
 
-    def load(self) -> None:
+    async def load(self) -> None:
         path = Path(self.save_dir.value) / "experiment" / f"{self.save_name.value}.yaml"
         try:
-            self.form.load(path)
+            await run.io_bound(self.form.load, path)
         except ConfigError as exc:
             self.file_note.text = f"not loaded: {exc}"
             return

@@ -70,6 +70,12 @@ def _draw(run_dir: Path, stage: str, choice: str):
         return figure_url(fig)
 
 
+def _load(run_dir: Path):
+    """The run and its state, one column per field (worker thread)."""
+    r = mvsim.load(run_dir)
+    return r, r.to_pandas(units=False)
+
+
 def _numeric_fields(df, stage: str) -> list[str]:
     rows = df[df["stage"] == stage]
     out = []
@@ -116,12 +122,12 @@ class ResultsTab:
                                                                on_change=lambda e, s=s: self.draw(s)).classes("w-96"), f"figure-{s}")
                             self.images[s] = testid(ui.image("").classes("w-[760px]"), f"figure-image-{s}")
 
-    def open(self, run_dir: Path) -> None:
+    async def open(self, run_dir: Path) -> None:
         self.dir.value = str(run_dir)
-        r = mvsim.load(run_dir)
+        self.status.text = "reading"
+        r, self.df = await run.io_bound(_load, Path(run_dir))
         self.run_dir = r.path
         self.status.text = f"{r.path.name}: {r.status}" + (f" ({r.reason})" if r.reason else "")
-        self.df = r.to_pandas(units=False)
         metrics = r.metrics or {}
         for s in PAGES:
             m = metrics.get(s) or {}

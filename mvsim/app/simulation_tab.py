@@ -122,7 +122,7 @@ class SimulationTab:
         stages = list(P.STAGES)
         return stages[: stages.index(self.stop_after) + 1] if self.stop_after else stages
 
-    def poll(self) -> None:
+    async def poll(self) -> None:
         if self.controls.job is None:
             return
         live = self.controls.poll()
@@ -144,10 +144,13 @@ class SimulationTab:
             self.controls.status.text = f"running: {P.STAGE_LABELS.get(current, current)}"
             self.controls.progress.value = (planned.index(current) if current in planned else 0) / len(planned)
         if live.end is not None:
-            self._ended(live)
+            await self._ended(live)
 
-    def _ended(self, live) -> None:
+    async def _ended(self, live) -> None:
         run = mvsim.load(live.end["run_dir"])
+        if run.status in ("missing", "broken"):
+            # Rejected before a directory was claimed, or stopped while the worker started: the worker's word.
+            run.status, run.reason = live.end["status"], live.end.get("reason")
         metrics = run.metrics or {}
         failed = metrics.get("failed_stage")
         # An interrupted run's metrics.json names only where it stopped: the stages seen live came before.
@@ -158,4 +161,4 @@ class SimulationTab:
         self.controls.progress.value = len(passed) / len(self._planned())
         self.controls.status.text = f"{run.status}" + (f": {run.reason}" if run.reason else "")
         self.controls.ended()
-        self.page.ran(run.path)
+        await self.page.ran(run.path)

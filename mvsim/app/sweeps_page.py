@@ -17,7 +17,6 @@ from mvsim import sweep
 from mvsim.app.widgets import JobControls, header, testid
 from mvsim.app.worker import Job
 
-DONE = {"completed", "failed", "rejected", "interrupted", "error", "lost", "broken"}
 
 
 class SweepsPage:
@@ -64,7 +63,7 @@ class SweepsPage:
         out = self.controls.job.out
         live = self.controls.poll()
         outcomes = sweep.job_outcomes(out) or []
-        done = sum(1 for o in outcomes if o.status in DONE)
+        done = sum(1 for o in outcomes if o.status not in ("running", "missing"))
         if outcomes:
             self.controls.progress.value = done / len(outcomes)
             self.controls.status.text = f"{self.name}: {done} of {len(outcomes)} runs done"

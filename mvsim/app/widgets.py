@@ -105,7 +105,7 @@ class FormView:
     def _choose(self, g: Group, value: str) -> None:
         if self._quiet or value is None:
             return
-        self.form.choice[g.name] = value
+        self.form.choose(g.name, value)
         self.on_change()
 
     def _edit(self, p: Param, text: str) -> None:

@@ -20,6 +20,7 @@ import queue as queue_mod
 import signal
 import threading
 import time
+import weakref
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Sequence
@@ -143,6 +144,21 @@ def _sweep_target(q, overrides: list[str], sweep_dir: str, report_dir: str, pare
     _child(q, parent, body)
 
 
+# Every job the server started: the one piece of state shared by the tabs, so that stopping the server
+# stops the runs (each records itself as interrupted) instead of waiting for them.
+_STARTED: "weakref.WeakSet[Job]" = weakref.WeakSet()
+
+
+def shutdown(timeout: float = 10.0) -> None:
+    """Cancel every job still running and wait up to ``timeout`` s for each to record its end."""
+    jobs = [j for j in _STARTED if j.process.is_alive()]
+    for j in jobs:
+        j.cancel()
+    for j in jobs:
+        j.detach()
+        j.process.join(timeout)
+
+
 class Job:
     """One run (``kind="run"``) or sweep (``kind="sweep"``) in its own process.
 
@@ -169,6 +185,7 @@ class Job:
 
     def start(self) -> "Job":
         self.process.start()
+        _STARTED.add(self)
         return self
 
     def poll(self) -> Live:
@@ -189,6 +206,7 @@ class Job:
                 self.live.log.append(data)
             elif kind == "end":
                 self.live.end = data
+                self.process.join(5.0)  # it has flushed its queue and exits
         if self.live.end is None and not self.process.is_alive() and self._q.empty():
             # Died without a word (killed): the run directory says what is left.
             self.live.end = {"status": "lost", "reason": f"the worker process ended with exit code {self.process.exitcode}", "run_dir": str(self.out)}
