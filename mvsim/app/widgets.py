@@ -226,7 +226,7 @@ class JobControls:
 
     def feedback(self, status: str) -> None:
         self.status = testid(ui.label(status).classes("font-bold"), f"{self._name}status")
-        self.progress = testid(ui.linear_progress(value=0, show_value=False).props("size=12px"), f"{self._name}progress")
+        self.progress = testid(ui.linear_progress(value=0, show_value=False).props("size=12px instant-feedback"), f"{self._name}progress")
 
     def log_box(self, height: str = "h-48") -> None:
         self.log = ui.log(max_lines=300).classes(f"w-full {height} text-xs")
