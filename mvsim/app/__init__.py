@@ -48,7 +48,7 @@ def run_app() -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="mvsim-app", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="mvsim-app", description="The paper's Image Generation Simulator and main app (Sec. 4, Fig. 14-21) in the browser.")
     parser.add_argument("--port", type=int, default=8080, help="port to serve on (default 8080)")
     parser.add_argument("--host", default="127.0.0.1", help="address to serve on (default 127.0.0.1: this machine only)")
     parser.add_argument("--out", type=Path, default=Path("outputs"), help="where runs and sweeps started in the app go (default outputs)")
