@@ -13,6 +13,7 @@ from nicegui import run, ui
 
 import mvsim
 from mvsim import vbfm
+from mvsim.app import params as P
 from mvsim.app.widgets import FIGURES, JobControls, figure_url, testid
 from mvsim.app.worker import Job
 from mvsim.config import ConfigError
@@ -54,11 +55,8 @@ class CalibrationTab:
                 self.controls.log_box("h-64")
 
     def overrides(self) -> list[str]:
-        try:
-            v = repr(float(self.velocity.value) * 1e-6)
-        except (TypeError, ValueError):
-            v = self.velocity.value  # as typed: the command line's message says why not
-        return [*self.page.overrides(), f"calibration.jaw_velocity={v}", "task=calibration"]
+        v = P.override_value(P.CALIBRATION_VELOCITY, str(self.velocity.value or ""))
+        return [*self.page.overrides(), f"{P.CALIBRATION_VELOCITY.key}={v}", "task=calibration"]
 
     def start(self) -> None:
         if self.controls.running:

@@ -117,7 +117,7 @@ def display(p: Param, v: Any) -> str:
     return f"{x:.6g}" if math.isfinite(x) else str(x)
 
 
-def _si(p: Param, text: str) -> str:
+def override_value(p: Param, text: str) -> str:
     """The override's value for what the user typed: SI if it is a number, else as typed (the command line will say why not)."""
     text = text.strip()
     if p.kind in ("switch", "choice", "text"):
@@ -168,9 +168,9 @@ class Form:
         for pid, text in self.edited.items():
             p = self.param(pid)
             if p.index is None:
-                out.append(f"{p.key}={_si(p, text)}")
+                out.append(f"{p.key}={override_value(p, text)}")
             else:
-                lists.setdefault(p.key, {})[p.index] = _si(p, text)
+                lists.setdefault(p.key, {})[p.index] = override_value(p, text)
         for key, items in lists.items():
             base = list(_get(config, key))
             n = max(len(base), max(items) + 1)
@@ -321,6 +321,7 @@ RUN = [
     Param("record.images", "record frames", "", kind="choice", options=("all", "none", "2", "5", "10")),
     Param("vbfm.calibration", "calibration: auto, paper or a calibration.json", "", kind="text"),
 ]
+CALIBRATION_VELOCITY = Param("calibration.jaw_velocity", "jaw velocity", "um/s", 1e6)
 CAMERA_MORE = [
     Param("camera.noise_std", "noise std", "grey", 1, 0, 20, 0.5),
     Param("camera.blur_sigma", "blur sigma", "px", 1, 0, 4, 0.1),

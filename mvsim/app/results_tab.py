@@ -21,7 +21,6 @@ from mvsim.app.widgets import FIGURES, figure_url, testid
 if TYPE_CHECKING:
     from mvsim.app.main_page import MainPage
 
-PAGES = ("gripper_position", "camera_control", "jaw_position", "force_control", "hold", "release")
 REPORT_FIGURE = "the report's figure"
 
 
@@ -108,10 +107,10 @@ class ResultsTab:
             testid(ui.button("Open", on_click=lambda: self.open(Path(self.dir.value))), "results-open")
         self.status = testid(ui.label("").classes("font-bold"), "results-status")
         with ui.tabs() as tabs:
-            tab = {s: testid(ui.tab(P.STAGE_LABELS[s]), f"results-tab-{s}") for s in PAGES}
+            tab = {s: testid(ui.tab(P.STAGE_LABELS[s]), f"results-tab-{s}") for s in P.STAGES}
         self.tables, self.selects, self.images = {}, {}, {}
-        with ui.tab_panels(tabs, value=tab[PAGES[0]]).classes("w-full"):
-            for s in PAGES:
+        with ui.tab_panels(tabs, value=tab[P.STAGES[0]]).classes("w-full"):
+            for s in P.STAGES:
                 with ui.tab_panel(tab[s]):
                     with ui.row().classes("w-full no-wrap items-start gap-6"):
                         self.tables[s] = testid(ui.table(columns=[{"name": "metric", "label": "metric", "field": "metric", "align": "left"},
@@ -129,7 +128,7 @@ class ResultsTab:
         self.run_dir = r.path
         self.status.text = f"{r.path.name}: {r.status}" + (f" ({r.reason})" if r.reason else "")
         metrics = r.metrics or {}
-        for s in PAGES:
+        for s in P.STAGES:
             m = metrics.get(s) or {}
             rows = [{"metric": k, "value": _value(v)} for k, v in m.items()] if isinstance(m, dict) else []
             self.tables[s].rows = rows or [{"metric": "(not reached)", "value": ""}]
@@ -138,7 +137,7 @@ class ResultsTab:
             self.selects[s].options = [REPORT_FIGURE, *names]
             self.selects[s].update()
             self.images[s].set_source("")
-        self.draw(*[s for s in PAGES if (self.df["stage"] == s).any()] if not self.df.empty else [])
+        self.draw(*[s for s in P.STAGES if (self.df["stage"] == s).any()] if not self.df.empty else [])
 
     def draw(self, *stages: str) -> None:
         """Draw the chosen figure of each of ``stages``, one after the other, off the event loop."""

@@ -14,6 +14,7 @@ from nicegui import ui
 
 import mvsim
 from mvsim import sweep
+from mvsim.rundir import Status
 from mvsim.app.widgets import JobControls, header, testid
 from mvsim.app.worker import Job
 
@@ -63,7 +64,7 @@ class SweepsPage:
         out = self.controls.job.out
         live = self.controls.poll()
         outcomes = sweep.job_outcomes(out) or []
-        done = sum(1 for o in outcomes if o.status not in ("running", "missing"))
+        done = sum(1 for o in outcomes if o.status not in (Status.running.value, "missing"))
         if outcomes:
             self.controls.progress.value = done / len(outcomes)
             self.controls.status.text = f"{self.name}: {done} of {len(outcomes)} runs done"
