@@ -42,7 +42,7 @@ from mcap.writer import CompressionType, Writer
 from mvsim import vbfm
 from mvsim.cli import build_config
 from mvsim.episode import Loop, episode_stages
-from mvsim.plant import TIME, Plant
+from mvsim.plant import LENGTH, TIME, Plant
 from mvsim.recorder import Recorder, image_policy
 from mvsim.sensor import illumination_map
 
@@ -96,7 +96,10 @@ def run(cfg) -> dict:
         plant._advance_free = lambda: skipped.add(len(scenes) - 1) or advance_free()
 
         renderer.render_into = keep
-        plant.step = timed("physics", plant.step)
+        # Where the actuators have the gripper at the end of each period: the floor drives its bodies there.
+        poses: list = []
+        step = timed("physics", plant.step)
+        plant.step = lambda command: step(command) or poses.append(plant.pose())
         plant.truth = timed("physics", plant.truth)
         loop.render_frame = timed("render", loop.render_frame)
         for name in ("observe", "levels", "object_centre", "object_length", "object_ends", "find_jaws", "gap", "measure_widths", "plunger_front", "object_touches_jaws"):
@@ -117,7 +120,7 @@ def run(cfg) -> dict:
     COST["control"] = COST.pop("stage") - COST["vision"]
     cost = {name: COST[name] for name in PARTS}
     cost["other"] = wall - sum(cost.values())
-    floor_cost = floor(cfg, scenes, plant.substeps, skipped)
+    floor_cost = floor(cfg, scenes, poses, plant.substeps, skipped)
     noise_ms = noise_per_frame(renderer)
     return {
         "completed": completed,
@@ -133,13 +136,19 @@ def run(cfg) -> dict:
     }
 
 
-def floor(cfg, scenes: list, substeps: int, skipped: set[int]) -> dict[str, float]:
+def floor(cfg, scenes: list, poses: list, substeps: int, skipped: set[int]) -> dict[str, float]:
     """The floor loop over ``scenes``, ``substeps`` pymunk steps a period but in the periods the plant
-    ``skipped``; wall time per part, s."""
+    ``skipped``, the gripper driven through ``poses`` (one a period); wall time per part, s."""
     cost = dict.fromkeys(("physics", "render", "vision", "recording"), 0.0)
-    # The plant's own pymunk space (its bodies and constraints), stepped bare: Chipmunk's cost without mvsim's Python.
-    space = Plant(cfg.gripper, cfg.object, cfg.sample_hz, cfg.physics.max_step, np.random.default_rng(0)).space
+    # The plant's own pymunk space (its bodies, constraints and contact callback), stepped bare:
+    # Chipmunk's cost without mvsim's Python. Each period the stage, jaws and plunger are given the
+    # constant velocity that takes them to where the episode's actuators had them at its end, so
+    # that the contacts are those of the episode (no lag, no adhesion bonds).
+    plant = Plant(cfg.gripper, cfg.object, cfg.sample_hz, cfg.physics.max_step, np.random.default_rng(0))
+    space, bodies = plant.space, (plant.base, plant.jaws["left"], plant.jaws["right"], plant.plunger)
     dt = 1.0 / cfg.sample_hz / substeps / TIME
+    period = substeps * dt
+    start = _body_poses(plant.pose())
     w, h = cfg.camera.resolution
     frame = np.full((h, w), cfg.scene.background, np.uint8)
     blank = frame.copy()
@@ -158,8 +167,13 @@ def floor(cfg, scenes: list, substeps: int, skipped: set[int]) -> dict[str, floa
         channel = writer.register_channel(topic="/camera/image", message_encoding="raw", schema_id=schema)
         for k, (scene, camera) in enumerate(scenes):
             t0 = time.perf_counter()
+            end = _body_poses(poses[k])
+            for body, (x0, y0, a0), (x1, y1, a1) in zip(bodies, start, end):
+                body.position, body.angle = (x0, y0), a0
+                body.velocity, body.angular_velocity = ((x1 - x0) / period, (y1 - y0) / period), (a1 - a0) / period
             for _ in range(0 if k in skipped else substeps):
                 space.step(dt)
+            start = end
             t1 = time.perf_counter()
             frame[...] = blank
             sigma = cfg.camera.blur_sigma
@@ -197,6 +211,14 @@ def floor(cfg, scenes: list, substeps: int, skipped: set[int]) -> dict[str, floa
         writer.finish()
         cost["recording"] += time.perf_counter() - t0
     return cost
+
+
+def _body_poses(pose) -> list[tuple[float, float, float]]:
+    """(x, y, angle) of the stage, the left and right jaws and the plunger for a gripper pose, internal units."""
+    x, y, th = pose.x / LENGTH, pose.y / LENGTH, pose.angle
+    c, s = math.cos(th), math.sin(th)
+    gap, pos = pose.jaw_gap / LENGTH, pose.plunger / LENGTH
+    return [(x, y, th), (x - s * gap, y + c * gap, th), (x + s * gap, y - c * gap, th), (x + c * pos, y + s * pos, th)]
 
 
 def noise_per_frame(renderer, frames: int = 50) -> float:
@@ -241,6 +263,7 @@ def summarise(cfg, overrides: list[str], runs: list[dict]) -> dict:
         "real_time_factor_worst": min(factors),
         "floor_real_time_factor_median": statistics.median(r["simulated_s"] / r["floor_wall_s"] for r in runs),
         "floor_ratio": statistics.median(ratios),
+        "floor_ratio_runs": ratios,
         # Per part, episode over floor: the floor's vision (full-frame moments) can cost more than mvsim's.
         "floor_ratio_by_part": {name: statistics.median(r["cost"][name] / r["floor_cost"][name] for r in runs) for name in runs[0]["floor_cost"]},
         "cost_per_period_ms": per_period_ms("cost"),

@@ -196,12 +196,13 @@ class Plant:
         spread = rng.uniform(-obj.adhesion.variation, obj.adhesion.variation, size=2)
         self._pull_off = {side: float(base * (1.0 + s)) for side, s in zip(_SIDES, spread)}
         self._bonds: dict[str, pymunk.SlideJoint] = {}
+        self._anchors: dict[str, tuple] = {}  # each bond's bodies and anchors, kept to save pymunk's getters per step
         self._holds = {side: 0.0 for side in _SIDES}  # what each bond holds now, internal force
         self._touched = {side: False for side in _SIDES}
         self._range = obj.adhesion.range / LENGTH
         # Contact impulses of the current physics step, and the jaws' forces over the period (internal).
         self._impulse = [0.0, 0.0]  # left, right
-        self._recent = [_NO_FORCE] * 3  # the jaws' forces over the last three physics steps
+        self._recent = (_NO_FORCE, _NO_FORCE)  # the jaws' forces over the last two physics steps
         self._force_now = (0.0, 0.0)
         self._force_mean = (0.0, 0.0)
         self._force_peak = (0.0, 0.0)
@@ -249,6 +250,7 @@ class Plant:
         self._stage_pose = (x / LENGTH, y / LENGTH, g.angle)  # internal, exact
         self._kinematic = (self.base, self.jaws["left"], self.jaws["right"], self.plunger)
         self._placed = [None] * 4  # the velocity each was last set to
+        self._spin = [0.0] * 4  # ... and the angular velocity
         self._place_gripper_parts((0.0,) * 5, (0.0,) * 5)
         for body in self._kinematic:
             body.angle = g.angle
@@ -291,8 +293,8 @@ class Plant:
             x, y = ends[i]
             body.velocity = (v[0], v[1])
             body.position = (x - v[0] * dt, y - v[1] * dt)
-            if v[2] != 0.0 or body.angular_velocity != 0.0:
-                body.angular_velocity = v[2]
+            if v[2] != 0.0 or self._spin[i] != 0.0:
+                body.angular_velocity = self._spin[i] = v[2]
                 body.angle = th - v[2] * dt
 
     def _limited(self, velocity: list[float], gap: float, pos: float) -> tuple[float, ...]:
@@ -370,28 +372,34 @@ class Plant:
             self._advance_free()
             return
         total, peak = [0.0, 0.0], [-math.inf, -math.inf]
-        recent = self._recent
+        older, old = self._recent  # the jaws' forces over the two physics steps before
         now = self._force_now
+        n, dt, space, axes = self.substeps, self._dt, self.space, self._axes
         # pymunk swallows an exception raised in its callbacks: hold a signal until the period is done.
         with critical():
-            for _ in range(self.substeps):
-                self._substep()
-                step_force = self._jaw_forces()
-                recent.append(step_force)
-                del recent[0]
-                if step_force is not _NO_FORCE or recent[0] is not _NO_FORCE or recent[1] is not _NO_FORCE:
+            for _ in range(n):
+                if self._moving or not axes.at_rest():
+                    self._move_actuators()
+                space.step(dt)
+                new = self._jaw_forces()
+                if new is not _NO_FORCE or older is not _NO_FORCE or old is not _NO_FORCE:
                     # A jaw opening faster than the element it held can follow loses the contact
                     # for a step, and the element hits it in the next: the median of three steps
                     # ignores that pair.
-                    now = tuple(sorted((recent[0][i], recent[1][i], recent[2][i]))[1] for i in (0, 1))
-                    total[0] += step_force[0]
-                    total[1] += step_force[1]
+                    now = (_median(older[0], old[0], new[0]), _median(older[1], old[1], new[1]))
+                    total[0] += new[0]
+                    total[1] += new[1]
                 else:
                     now = _NO_FORCE
-                peak[0] = max(peak[0], now[0])
-                peak[1] = max(peak[1], now[1])
+                if now[0] > peak[0]:
+                    peak[0] = now[0]
+                if now[1] > peak[1]:
+                    peak[1] = now[1]
+                older, old = old, new
+            self._steps += n
+            self._recent = (older, old)
             self._force_now = now
-            self._force_mean = (total[0] / self.substeps, total[1] / self.substeps)
+            self._force_mean = (total[0] / n, total[1] / n)
             self._force_peak = (peak[0], peak[1])
             self._update_bonds()
 
@@ -456,7 +464,7 @@ class Plant:
         self._stage_pose = (bx + vx * T, by + vy * T, th + w * T)
         self._place_exactly()
         self._steps += n
-        self._recent = [_NO_FORCE] * 3
+        self._recent = (_NO_FORCE, _NO_FORCE)
         self._force_now = self._force_mean = self._force_peak = (0.0, 0.0)
         self._update_bonds()
 
@@ -484,12 +492,6 @@ class Plant:
         imp[0] = imp[1] = 0.0
         self._tend_bonds(out)
         return out[0] / self._dt, out[1] / self._dt
-
-    def _substep(self) -> None:
-        if self._moving or not self._axes.at_rest():
-            self._move_actuators()
-        self.space.step(self._dt)
-        self._steps += 1
 
     def _move_actuators(self) -> None:
         """Advance the axes by one physics step and set the kinematic bodies for pymunk's step."""
@@ -575,7 +577,8 @@ class Plant:
                     bond.max_force = self._holds[side] = self._pull_off[side]
                 continue
             i, sign = (0, 1.0) if side == "left" else (1, -1.0)
-            d = bond.b.local_to_world(bond.anchor_b) - bond.a.local_to_world(bond.anchor_a)
+            jaw, element, anchor_a, anchor_b = self._anchors[side]
+            d = element.local_to_world(anchor_b) - jaw.local_to_world(anchor_a)
             normal = sign * (d.x * sin - d.y * cos)  # the element comes off towards the gripper axis
             length = d.length
             if length > 0.0:
@@ -586,7 +589,9 @@ class Plant:
                 continue
             if normal > 0.0:
                 pulled.append((j * normal / length / self._dt, side))  # pulling it off, not sideways
-            bond.max_force = self._holds[side] = self._pull_off[side] * (1.0 - (s / self._range) ** 2)
+            hold = self._pull_off[side] * (1.0 - (s / self._range) ** 2)
+            if hold != self._holds[side]:
+                bond.max_force = self._holds[side] = hold
         if len(pulled) == 2 and min(pulled)[0] > _PULLED * min(self._pull_off.values()):
             self.space.remove(self._bonds.pop(min(self._pull_off, key=self._pull_off.get)))
 
@@ -604,7 +609,9 @@ class Plant:
                 continue
             if touching:
                 element, point = touching[0]
-                joint = pymunk.SlideJoint(self.jaws[side], element, self.jaws[side].world_to_local(point), element.world_to_local(point), 0.0, _BOND_SLACK)
+                anchors = (self.jaws[side].world_to_local(point), element.world_to_local(point))
+                joint = pymunk.SlideJoint(self.jaws[side], element, *anchors, 0.0, _BOND_SLACK)
+                self._anchors[side] = (self.jaws[side], element, *anchors)
                 joint.max_force = self._holds[side] = self._pull_off[side]
                 joint.error_bias = (1.0 - _JOINT_CORRECTION) ** (1.0 / self._dt)
                 self.space.add(joint)
@@ -682,6 +689,11 @@ class Plant:
             plunger_contact=bool(self._touching(self.plunger)),
             velocity=Command(vx * VELOCITY, vy * VELOCITY, w / TIME, vj * VELOCITY, vp * VELOCITY),
         )
+
+
+def _median(a: float, b: float, c: float) -> float:
+    """The middle one of three values (``sorted`` of a tuple costs a step three times as much)."""
+    return max(min(a, b), min(max(a, b), c))
 
 
 def _distance_outside(px: float, py: float, poly: list[tuple[float, float]]) -> float:

@@ -331,8 +331,9 @@ def _smooth_signed_distance(px: np.ndarray, seg: np.ndarray, poly: np.ndarray) -
 def _is_pixel_aligned_box(uv: np.ndarray) -> bool:
     if uv.shape[0] != 4:
         return False
-    d = np.roll(uv, -1, axis=0) - uv
-    return bool(np.all((np.abs(d[:, 0]) < 1e-9) | (np.abs(d[:, 1]) < 1e-9)))
+    # In plain Python: numpy's overhead on four points was a tenth of a frame's rendering.
+    pts = uv.tolist()
+    return all(abs(b[0] - a[0]) < 1e-9 or abs(b[1] - a[1]) < 1e-9 for a, b in zip(pts, pts[1:] + pts[:1]))
 
 
 def _interval_cover(centres: np.ndarray, lo: float, hi: float) -> np.ndarray:

@@ -20,7 +20,7 @@ from typing import Any
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf, open_dict
 
-from mvsim import interrupt, rundir
+from mvsim import composition, interrupt, rundir
 from mvsim.runio import read_json, write_json_atomic
 
 MANIFEST = "manifest.json"
@@ -120,6 +120,9 @@ class RunDirectories(Callback):
             elif not _flag(config, "resume"):
                 raise rundir.RunDirError("hydra.sweep.dir", f"{sweep_dir} already holds a sweep; pass overwrite=true to replace it or resume=true to keep its finished runs")
         write_manifest(sweep_dir, config, planned_jobs(config))
+        # Hydra composes every job twice (its sweeper checks them all before the first starts): the
+        # rest of the multirun composes with the loader that keeps what repeats between jobs.
+        composition.install()
 
     def on_job_start(self, config: DictConfig, **kwargs: Any) -> None:
         # A job in a process of its own (joblib, submitit) is useless once the sweep that

@@ -1,0 +1,77 @@
+"""The sweep's config loader (mvsim.composition) composes exactly what Hydra composes."""
+
+from __future__ import annotations
+
+import pytest
+from hydra._internal.config_loader_impl import ConfigLoaderImpl
+from hydra._internal.utils import create_config_search_path
+from hydra.types import RunMode
+from omegaconf import OmegaConf
+
+import mvsim.cli  # noqa: F401  (registers the schema)
+from mvsim import composition
+
+# One after another, so that later ones meet what earlier ones left in the caches: the same
+# groups with other values, other groups, additions and deletions, an experiment, hydra's own.
+SEQUENCE = [
+    [],
+    ["seed=3", "sample_hz=20"],
+    ["seed=4"],
+    ["camera=microscope", "seed=4"],
+    ["camera=microscope", "camera.noise_std=1.5"],
+    ["experiment=robustness"],
+    ["experiment=robustness", "seed=2", "+plant=realistic"],
+    ["~reference_force", "seed=5"],
+    ["hydra/launcher=basic", "seed=6"],
+    ["actuator=piezo", "controller/force=pi"],
+    ["seed=3", "sample_hz=20"],
+    [],
+]
+
+
+def _loaders():
+    path = create_config_search_path("pkg://mvsim.conf")
+    return ConfigLoaderImpl(config_search_path=path), composition.CachingConfigLoader(config_search_path=path)
+
+
+def _tree(loader, overrides):
+    cfg = loader.load_configuration(config_name="config", overrides=list(overrides), run_mode=RunMode.RUN)
+    return OmegaConf.to_container(cfg, resolve=False)
+
+
+def test_the_caching_loader_composes_what_hydra_composes():
+    hydra_loader, caching = _loaders()
+    for overrides in SEQUENCE:
+        assert _tree(caching, overrides) == _tree(hydra_loader, overrides), overrides
+
+
+def test_a_composed_config_changed_by_its_job_does_not_change_the_next():
+    _, caching = _loaders()
+    first = caching.load_configuration(config_name="config", overrides=["seed=1"], run_mode=RunMode.RUN)
+    first.seed = 99
+    first.camera.noise_std = 7.0
+    second = caching.load_configuration(config_name="config", overrides=["seed=1"], run_mode=RunMode.RUN)
+    assert second.seed == 1 and second.camera.noise_std == 0.0
+
+
+def test_errors_are_hydras_own():
+    hydra_loader, caching = _loaders()
+    for bad in (["seed=notanumber"], ["camera=nosuchcamera"], ["nosuchkey=1"]):
+        messages = []
+        for loader in (hydra_loader, caching):
+            with pytest.raises(Exception) as err:
+                loader.load_configuration(config_name="config", overrides=bad, run_mode=RunMode.RUN)
+            messages.append((type(err.value), str(err.value)))
+        assert messages[0] == messages[1], bad
+
+
+def test_a_search_path_of_the_users_own_is_kept_apart(tmp_path):
+    (tmp_path / "experiment").mkdir()
+    (tmp_path / "experiment" / "mine.yaml").write_text("# @package _global_\nseed: 42\n")
+    hydra_loader, caching = _loaders()
+    mine = [f"hydra.searchpath=[file://{tmp_path}]", "experiment=mine"]
+    assert _tree(caching, mine) == _tree(hydra_loader, mine)
+    assert _tree(caching, mine)["seed"] == 42
+    # The same loader without that search path does not find the file it found before.
+    with pytest.raises(Exception, match="mine"):
+        caching.load_configuration(config_name="config", overrides=["experiment=mine"], run_mode=RunMode.RUN)
