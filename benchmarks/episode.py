@@ -167,11 +167,13 @@ def floor(cfg, scenes: list, poses: list, substeps: int, skipped: set[int]) -> d
         channel = writer.register_channel(topic="/camera/image", message_encoding="raw", schema_id=schema)
         for k, (scene, camera) in enumerate(scenes):
             t0 = time.perf_counter()
-            end = _body_poses(poses[k])
+            # A failed episode renders a last frame and steps no more.
+            stepped = k < len(poses)
+            end = _body_poses(poses[k]) if stepped else start
             for body, (x0, y0, a0), (x1, y1, a1) in zip(bodies, start, end):
                 body.position, body.angle = (x0, y0), a0
                 body.velocity, body.angular_velocity = ((x1 - x0) / period, (y1 - y0) / period), (a1 - a0) / period
-            for _ in range(0 if k in skipped else substeps):
+            for _ in range(substeps if stepped and k not in skipped else 0):
                 space.step(dt)
             start = end
             t1 = time.perf_counter()

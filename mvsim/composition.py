@@ -14,8 +14,10 @@ loader with two things kept between compositions, each per process:
 - the merged tree, per defaults list, handed out as a copy.
 
 Everything else (the overrides, the ``hydra`` node, the checks) is Hydra's
-code, run every time. ``tests/test_composition.py`` checks that the result
-equals Hydra's on mixed override lists composed one after another.
+code, run every time. The caches belong to one multirun (``generation``): a
+file edited between two sweeps run by one process is read again.
+``tests/test_composition.py`` checks that the result equals Hydra's on mixed
+override lists composed one after another.
 :func:`install` makes the running Hydra use it (mvsim's sweep callback does,
 at the start of a multirun).
 """
@@ -23,18 +25,31 @@ at the start of a multirun).
 from __future__ import annotations
 
 import copy
+import itertools
+import os
+import threading
 from typing import Any
 
 from hydra._internal.config_loader_impl import ConfigLoaderImpl
 from hydra._internal.config_repository import CachingConfigRepository
 from hydra.core.override_parser.overrides_parser import OverridesParser
 
-# Per process, so that a loader pickled to a joblib worker for each job still finds the
-# compositions of the jobs before it there. Keyed by the search path (and the overrides that
-# change it); a worker serves one sweep, the app one search path.
-_REPOSITORIES: dict[tuple, CachingConfigRepository] = {}
-_TREES: dict[tuple, Any] = {}
-_LIMIT = 64  # trees kept per process; a sweep over more choices of groups composes the rest afresh
+_LIMIT = 64  # trees kept; a sweep over more choices of groups composes the rest afresh
+_GENERATIONS = itertools.count()
+# What one multirun has loaded and merged, in this process: a loader pickled to a joblib worker
+# for each job finds there the compositions of the jobs before it. A loader of another multirun
+# (a new install, or a reused worker serving the next sweep) starts afresh, since its files may
+# have changed since.
+_CACHE: dict[str, Any] = {"generation": None, "repositories": {}, "trees": {}}
+# Hydra merges the cached files' nodes into its tree while a repository hands out copies
+# (see _Repository): one composition at a time (a sweep's launcher may run jobs in threads).
+_LOCK = threading.RLock()
+
+
+def _cache(generation: tuple) -> dict[str, Any]:
+    if _CACHE["generation"] != generation:
+        _CACHE.update(generation=generation, repositories={}, trees={})
+    return _CACHE
 
 
 class _Repository(CachingConfigRepository):
@@ -53,45 +68,65 @@ class _Repository(CachingConfigRepository):
 
 
 class CachingConfigLoader(ConfigLoaderImpl):
-    """:class:`hydra._internal.config_loader_impl.ConfigLoaderImpl` that loads each file and merges each defaults list once."""
+    """:class:`hydra._internal.config_loader_impl.ConfigLoaderImpl` that loads each file and merges each defaults list once.
+
+    Parameters
+    ----------
+    config_search_path : ConfigSearchPath
+        Hydra's search path.
+    generation : tuple
+        What the caches belong to (one multirun): another generation's are dropped.
+    """
+
+    def __init__(self, config_search_path, generation: tuple):
+        super().__init__(config_search_path=config_search_path)
+        self.generation = generation
+
+    def _load_configuration_impl(self, *args, **kwargs):
+        with _LOCK:
+            return super()._load_configuration_impl(*args, **kwargs)
 
     def _search_key(self, config_name: str | None, overrides: list[str]) -> tuple:
-        # hydra.searchpath (from the command line or the primary config) changes which files are found.
+        # hydra.searchpath (from the command line or the primary config, relative to the working
+        # directory) changes which files are found.
         paths = tuple((e.provider, e.path) for e in self.config_search_path.get_path())
-        return (paths, config_name, tuple(o for o in overrides if o.lstrip("+~").startswith("hydra.searchpath")))
+        return (paths, os.getcwd(), config_name, tuple(o for o in overrides if o.lstrip("+~").startswith("hydra.searchpath")))
 
     def _parse_overrides_and_create_caching_repo(self, config_name, overrides):
+        repositories = _cache(self.generation)["repositories"]
         key = self._search_key(config_name, list(overrides))
         parsed = OverridesParser.create().parse_overrides(overrides=overrides)
-        repo = _REPOSITORIES.get(key)
+        repo = repositories.get(key)
         if repo is None:
             # As Hydra does it (it reads the primary config's hydra.searchpath), into a repository that is kept.
             repo = _Repository(self.repository)
             self._process_config_searchpath(config_name, parsed, repo)
-            _REPOSITORIES[key] = repo
+            repositories[key] = repo
         return parsed, repo
 
     def _compose_config_from_defaults_list(self, defaults, repo):
+        trees = _cache(self.generation)["trees"]
+        # The repository is kept with the trees, so its id names it for as long as they are.
         key = (id(repo), tuple((d.config_path, d.parent, d.package, d.is_self) for d in defaults))
-        tree = _TREES.get(key)
+        tree = trees.get(key)
         if tree is None:
             repo.merging = True
             try:
                 tree = super()._compose_config_from_defaults_list(defaults, repo)
             finally:
                 repo.merging = False
-            if len(_TREES) < _LIMIT:
-                _TREES[key] = copy.deepcopy(tree)
+            if len(trees) < _LIMIT:
+                trees[key] = copy.deepcopy(tree)
             return tree
         # Hydra sets flags on the tree and applies the overrides to it: a copy each time.
         return copy.deepcopy(tree)
 
 
 def install() -> None:
-    """Make the initialised Hydra (``GlobalHydra``) compose with a :class:`CachingConfigLoader` on its search path."""
+    """Make the initialised Hydra (``GlobalHydra``) compose with a new :class:`CachingConfigLoader` on its search path."""
     from hydra.core.global_hydra import GlobalHydra
 
     hydra = GlobalHydra.instance().hydra
-    if hydra is None or isinstance(hydra.config_loader, CachingConfigLoader):
+    if hydra is None:
         return
-    hydra.config_loader = CachingConfigLoader(config_search_path=hydra.config_loader.get_search_path())
+    hydra.config_loader = CachingConfigLoader(hydra.config_loader.get_search_path(), generation=(os.getpid(), next(_GENERATIONS)))

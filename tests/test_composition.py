@@ -29,9 +29,9 @@ SEQUENCE = [
 ]
 
 
-def _loaders():
+def _loaders(generation=("test", 0)):
     path = create_config_search_path("pkg://mvsim.conf")
-    return ConfigLoaderImpl(config_search_path=path), composition.CachingConfigLoader(config_search_path=path)
+    return ConfigLoaderImpl(config_search_path=path), composition.CachingConfigLoader(path, generation=generation)
 
 
 def _tree(loader, overrides):
@@ -75,3 +75,17 @@ def test_a_search_path_of_the_users_own_is_kept_apart(tmp_path):
     # The same loader without that search path does not find the file it found before.
     with pytest.raises(Exception, match="mine"):
         caching.load_configuration(config_name="config", overrides=["experiment=mine"], run_mode=RunMode.RUN)
+
+
+def test_a_file_changed_between_two_multiruns_is_read_again(tmp_path):
+    (tmp_path / "experiment").mkdir()
+    mine = tmp_path / "experiment" / "mine.yaml"
+    overrides = [f"hydra.searchpath=[file://{tmp_path}]", "experiment=mine"]
+    mine.write_text("# @package _global_\nlabel: first\n")
+    _, first = _loaders(generation=("test", 1))
+    assert _tree(first, overrides)["label"] == "first"
+    mine.write_text("# @package _global_\nlabel: second\n")
+    # The same multirun keeps what it read; the next one reads the file again.
+    assert _tree(first, overrides)["label"] == "first"
+    _, second = _loaders(generation=("test", 2))
+    assert _tree(second, overrides)["label"] == "second"
