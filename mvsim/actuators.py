@@ -94,9 +94,6 @@ class IdealAxes:
         v, t, mean = self.velocity, self.target, self._mean
         if v != t:
             for i, a in enumerate(self.alpha):
-                if v[i] == t[i]:
-                    mean[i] = v[i]
-                    continue
                 mean[i] = t[i] + (v[i] - t[i]) * self.lag[i]
                 nv = v[i] + a * (t[i] - v[i])
                 v[i] = t[i] if abs(t[i] - nv) <= SNAP * self.max_velocity[i] else nv
