@@ -42,7 +42,7 @@ from mcap.writer import CompressionType, Writer
 from mvsim import vbfm
 from mvsim.cli import build_config
 from mvsim.episode import Loop, episode_stages
-from mvsim.plant import LENGTH, TIME, Plant
+from mvsim.plant import LENGTH, TIME, Plant, body_origins
 from mvsim.recorder import Recorder, image_policy
 from mvsim.sensor import illumination_map
 
@@ -217,10 +217,8 @@ def floor(cfg, scenes: list, poses: list, substeps: int, skipped: set[int]) -> d
 
 def _body_poses(pose) -> list[tuple[float, float, float]]:
     """(x, y, angle) of the stage, the left and right jaws and the plunger for a gripper pose, internal units."""
-    x, y, th = pose.x / LENGTH, pose.y / LENGTH, pose.angle
-    c, s = math.cos(th), math.sin(th)
-    gap, pos = pose.jaw_gap / LENGTH, pose.plunger / LENGTH
-    return [(x, y, th), (x - s * gap, y + c * gap, th), (x + s * gap, y - c * gap, th), (x + c * pos, y + s * pos, th)]
+    origins = body_origins(pose.x / LENGTH, pose.y / LENGTH, pose.angle, pose.jaw_gap / LENGTH, pose.plunger / LENGTH)
+    return [(x, y, pose.angle) for x, y in origins]
 
 
 def noise_per_frame(renderer, frames: int = 50) -> float:

@@ -439,10 +439,7 @@ class Plant:
 
     def _body_ends(self) -> tuple[tuple[float, float], ...]:
         """Where the actuators have the stage, the left and right jaws and the plunger (internal)."""
-        bx, by, th = self._stage_pose
-        c, s = math.cos(th), math.sin(th)
-        gap, pos = self._jaw_gap, self._plunger_pos
-        return ((bx, by), (bx - s * gap, by + c * gap), (bx + s * gap, by - c * gap), (bx + c * pos, by + s * pos))
+        return body_origins(*self._stage_pose, self._jaw_gap, self._plunger_pos)
 
     def _place_exactly(self) -> None:
         """Put the stage, jaws and plunger where the actuators have them; the next pymunk step places them again."""
@@ -689,6 +686,12 @@ class Plant:
             plunger_contact=bool(self._touching(self.plunger)),
             velocity=Command(vx * VELOCITY, vy * VELOCITY, w / TIME, vj * VELOCITY, vp * VELOCITY),
         )
+
+
+def body_origins(x: float, y: float, angle: float, jaw_gap: float, plunger: float) -> tuple[tuple[float, float], ...]:
+    """The origins of the stage, left jaw, right jaw and plunger bodies for a gripper pose, internal units."""
+    c, s = math.cos(angle), math.sin(angle)
+    return ((x, y), (x - s * jaw_gap, y + c * jaw_gap), (x + s * jaw_gap, y - c * jaw_gap), (x + c * plunger, y + s * plunger))
 
 
 def _median(a: float, b: float, c: float) -> float:
