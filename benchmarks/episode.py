@@ -9,13 +9,14 @@ process. The floor renders those scenes with plain ``cv2.fillPoly`` (anti-aliase
 bits), blurs the whole frame once by the largest blur of any part (the camera's, and the lens'
 defocus), applies the light and the camera's noise (the photon sensor's as one Gaussian of its
 variance, each noise term a random slice of a bank of normal values drawn before the loop, as
-mvsim's are), thresholds and takes the moments of the jaws and the object, steps the plant's own
-pymunk space (its bodies and constraints) as many times as the plant steps it (not in the periods
-the plant skips because no part can reach the object), and writes the frames ``record.images``
+mvsim's are), thresholds and takes the moments of the jaws and the object, does the physics'
+collision detection (the object against each part, pymunk's point query) as many times as the
+plant steps (not in the periods it skips because no part can reach the object), and writes the frames ``record.images``
 keeps to an LZ4 MCAP (a noisy frame as its float32 radiance, as mvsim does). ``floor_ratio`` is
 the episode's wall time over the floor's; ``floor_ratio_by_part`` the same per part (the floor's
 full-frame vision costs more than mvsim's, which works in the parts' boxes);
-``noise_ms_per_frame`` what drawing one frame's noise costs the camera.
+``noise_ms_per_frame`` what drawing one frame's noise costs the camera;
+``physics_cpu_ms_per_period`` the plant's step in process CPU time per period it steps.
 
 The split wraps the loop's parts with timers here, outside the library. ``--json`` writes the
 medians over the repeats (the machine is shared: the median, not the best).
@@ -35,14 +36,13 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-import pymunk
 from hydra import compose, initialize_config_module
 from mcap.writer import CompressionType, Writer
 
 from mvsim import vbfm
 from mvsim.cli import build_config
 from mvsim.episode import Loop, episode_stages
-from mvsim.plant import LENGTH, TIME, Plant, body_origins
+from mvsim.plant import LENGTH, Plant, body_origins
 from mvsim.recorder import Recorder, image_policy
 from mvsim.sensor import illumination_map
 
@@ -99,7 +99,15 @@ def run(cfg) -> dict:
         # Where the actuators have the gripper at the end of each period: the floor drives its bodies there.
         poses: list = []
         step = timed("physics", plant.step)
-        plant.step = lambda command: step(command) or poses.append(plant.pose())
+        cpu = [0.0]
+
+        def step_cpu(command):
+            t = time.process_time()
+            step(command)
+            cpu[0] += time.process_time() - t
+            poses.append(plant.pose())
+
+        plant.step = step_cpu
         plant.truth = timed("physics", plant.truth)
         loop.render_frame = timed("render", loop.render_frame)
         for name in ("observe", "levels", "object_centre", "object_length", "object_ends", "find_jaws", "gap", "measure_widths", "plunger_front", "object_touches_jaws"):
@@ -124,6 +132,9 @@ def run(cfg) -> dict:
     noise_ms = noise_per_frame(renderer)
     return {
         "completed": completed,
+        # Process CPU time of the plant's step over the periods it steps (not those it skips).
+        "physics_cpu_ms_per_period": cpu[0] / max(len(poses) - len(skipped), 1) * 1e3,
+        "stepped_periods": len(poses) - len(skipped),
         "simulated_s": plant.time,
         "wall_s": wall,
         "periods": periods,
@@ -140,15 +151,13 @@ def floor(cfg, scenes: list, poses: list, substeps: int, skipped: set[int]) -> d
     """The floor loop over ``scenes``, ``substeps`` pymunk steps a period but in the periods the plant
     ``skipped``, the gripper driven through ``poses`` (one a period); wall time per part, s."""
     cost = dict.fromkeys(("physics", "render", "vision", "recording"), 0.0)
-    # The plant's own pymunk space (its bodies, constraints and contact callback), stepped bare:
-    # Chipmunk's cost without mvsim's Python. Each period the stage, jaws and plunger are given the
-    # constant velocity that takes them to where the episode's actuators had them at its end, so
-    # that the contacts are those of the episode (no lag, no adhesion bonds).
+    # The physics' least work: each physics step of a stepped period, the collision detection of
+    # the object against the jaws and the plunger (pymunk's point query in each part's frame, with
+    # the gripper where the episode's actuators had it at the period's end). The object's solve is
+    # what the model adds to it.
     plant = Plant(cfg.gripper, cfg.object, cfg.sample_hz, cfg.physics.max_step, np.random.default_rng(0))
-    space, bodies = plant.space, (plant.base, plant.jaws["left"], plant.jaws["right"], plant.plunger)
-    dt = 1.0 / cfg.sample_hz / substeps / TIME
-    period = substeps * dt
-    start = _body_poses(plant.pose())
+    shapes = list(plant._shapes.values())
+    centre = (cfg.object.position[0] / LENGTH, cfg.object.position[1] / LENGTH)
     w, h = cfg.camera.resolution
     frame = np.full((h, w), cfg.scene.background, np.uint8)
     blank = frame.copy()
@@ -169,13 +178,13 @@ def floor(cfg, scenes: list, poses: list, substeps: int, skipped: set[int]) -> d
             t0 = time.perf_counter()
             # A failed episode renders a last frame and steps no more.
             stepped = k < len(poses)
-            end = _body_poses(poses[k]) if stepped else start
-            for body, (x0, y0, a0), (x1, y1, a1) in zip(bodies, start, end):
-                body.position, body.angle = (x0, y0), a0
-                body.velocity, body.angular_velocity = ((x1 - x0) / period, (y1 - y0) / period), (a1 - a0) / period
-            for _ in range(substeps if stepped and k not in skipped else 0):
-                space.step(dt)
-            start = end
+            if stepped and k not in skipped:
+                origins = _body_poses(poses[k])[1:]
+                for _ in range(substeps):
+                    for shape, (x, y, a) in zip(shapes, origins):
+                        c, s = math.cos(a), math.sin(a)
+                        dx, dy = centre[0] - x, centre[1] - y
+                        shape.point_query((c * dx + s * dy, -s * dx + c * dy))
             t1 = time.perf_counter()
             frame[...] = blank
             sigma = cfg.camera.blur_sigma
@@ -259,6 +268,8 @@ def summarise(cfg, overrides: list[str], runs: list[dict]) -> dict:
         "simulated_s": runs[0]["simulated_s"],
         "periods": periods,
         "substeps_per_period": runs[0]["substeps"],
+        "stepped_periods": runs[0]["stepped_periods"],
+        "physics_cpu_ms_per_period": statistics.median(r["physics_cpu_ms_per_period"] for r in runs),
         "real_time_factor_median": statistics.median(factors),
         "real_time_factor_worst": min(factors),
         "floor_real_time_factor_median": statistics.median(r["simulated_s"] / r["floor_wall_s"] for r in runs),
@@ -280,6 +291,7 @@ def print_result(r: dict) -> None:
           f"{r['substeps_per_period']} physics substeps each, {r['resolution_px'][0]}x{r['resolution_px'][1]} px (completed: {r['completed']})")
     print(f"real-time factor over {r['repeats']} runs: median {r['real_time_factor_median']:.1f}x, worst {r['real_time_factor_worst']:.1f}x; "
           f"floor {r['floor_real_time_factor_median']:.1f}x; floor ratio {r['floor_ratio']:.2f}")
+    print(f"physics: {r['physics_cpu_ms_per_period']:.3f} ms of CPU per stepped period ({r['stepped_periods']} of {r['periods']} periods stepped)")
     print(f"{'per period, ms':<16}{'episode':>9}{'floor':>9}")
     for name, ms in r["cost_per_period_ms"].items():
         f = r["floor_cost_per_period_ms"].get(name)

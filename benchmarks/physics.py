@@ -1,4 +1,4 @@
-"""Cost of one control period of physics (all substeps) for the default scenario, in us.
+"""Cost of one control period of physics (all substeps) for the default scenario, in us of process CPU time.
 
     python benchmarks/physics.py [--periods 300]
 
@@ -18,10 +18,10 @@ from mvsim.seeding import component_rng
 
 
 def _per_period(plant: Plant, command: Command, periods: int) -> float:
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     for _ in range(periods):
         plant.step(command)
-    return (time.perf_counter() - t0) / periods * 1e6
+    return (time.process_time() - t0) / periods * 1e6
 
 
 def main() -> None:
@@ -39,10 +39,10 @@ def main() -> None:
         squeeze = Plant(cfg.gripper, cfg.object, hz, cfg.physics.max_step, component_rng(0, "plant"))
         # 20 um of squeeze spread over the periods: contacts all the time, within the linear range.
         squeeze_us = _per_period(squeeze, Command(jaw=-10e-6 * hz / args.periods), args.periods)
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         for _ in range(args.periods):
             squeeze.truth()
-        truth_us = (time.perf_counter() - t0) / args.periods * 1e6
+        truth_us = (time.process_time() - t0) / args.periods * 1e6
         print(f"{hz:>9} {free.substeps:>8} {free_us:>9.0f} {squeeze_us:>10.0f} {truth_us:>9.0f}")
 
 

@@ -4,7 +4,7 @@ defaults:
   - camera: ideal
   - gripper: default
   - actuator: ideal        # or piezo: realistic piezo stage and jaws (conf/actuator/piezo.yaml)
-  - object: soft_ball
+  - object: paper          # or hydrogel, cell: viscoelastic (conf/object/)
   - controller/gripper: incremental_pid
   - controller/jaw: p
   - controller/force: positional_pid

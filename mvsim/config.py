@@ -246,33 +246,49 @@ class GripperConfig:
 
 @dataclass
 class AdhesionConfig:
-    """Simplified Van der Waals adhesion tip-object: pull-off F0 = A R / (6 d0^2), falling to 0 over ``range``."""
+    """Tip-object adhesion: a pull-off force from a named contact model, a cohesive zone of ``range``."""
 
-    hamaker: float = 1e-19  # J
-    cutoff: float = 0.4e-9  # m, contact separation d0 where the law saturates
-    # m: separation at which the bond lets go. Van der Waals forces between micro parts act below
+    # Contact model of the pull-off: jkr (1.5 pi R* w: soft, large bodies, Tabor parameter >> 1, as a
+    # 500 um hydrogel or cell is) or dmt (2 pi R* w: stiff, small ones). Johnson, Kendall & Roberts,
+    # Proc. R. Soc. A 324 (1971); Derjaguin, Muller & Toporov, J. Colloid Interface Sci. 53 (1975).
+    model: str = "jkr"
+    # J/m^2, work of adhesion w = 2 gamma. Van der Waals solids in air: 0.02-0.1 (Israelachvili,
+    # Intermolecular and Surface Forces, 3rd ed. 2011, ch. 13); 0.02 is a polymer or hydrogel surface.
+    work: float = 0.02
+    # m, the tip's radius of curvature; None: a flat tip, R* = the object's radius.
+    tip_radius: Optional[float] = None
+    # m: the radius of a tip's edges (its corners seen from above). An object rolled onto an edge
+    # touches it over a patch that small: the pull-off there is R_edge / R_object of the face's.
+    edge_radius: float = 1e-6
+    # m: the cohesive zone's opening (Dugdale): a surface pulled off at the pull-off force stays held
+    # at it until this far apart, then lets go. Van der Waals forces between micro parts act below
     # ~100 nm (Fearing 1995, "Survey of sticking effects for micro parts handling", IROS).
     range: float = 100e-9
     variation: float = 0.1  # relative spread of the two tips' pull-off forces, drawn from the seed
 
 
 @dataclass
+class ViscoelasticConfig:
+    """A Maxwell arm in parallel with the spring: a standard linear solid (0 stiffness: none)."""
+
+    stiffness: float = 0.0  # N/m, the squeeze stiffness the arm adds at once (relaxes away)
+    relaxation_time: float = 0.0  # s, the arm's stress relaxation time
+
+
+@dataclass
 class ObjectConfig:
-    """Soft object: a lumped radial-element ball (paper Fig. 3)."""
+    """Soft object: a massless viscoelastic disc on the substrate (mvsim/softobject.py)."""
 
     diameter: float = 500e-6  # m
-    stiffness: float = 2.7778  # N/m, squeeze force per length change (paper Eq. 6-8)
+    stiffness: float = 2.7778  # N/m, relaxed squeeze force per length change (paper Eq. 6-8)
     position: List[float] = field(default_factory=lambda: [5.2e-3, -0.2e-3, 5e-3])  # m
-    # s, Kelvin-Voigt retardation time c/k of the material: its dashpot force is c = relaxation_time x
-    # stiffness per m/s. Short against the control periods, so the object is elastic as in Eq. 6.
+    # kg/m^3: with the diameter it gives the mass (65 ng for 500 um of water), which only the
+    # validation reads: the object's inertial time is microseconds, and the model drops it.
+    density: float = 1000.0
+    # s, Kelvin-Voigt retardation time c/k: the dashpot force is relaxation_time x stiffness per m/s.
     relaxation_time: float = 0.5e-3
-    elements: int = 8  # radial elements (4 beams through the centre, as in Fig. 3)
-    # kg, numerical: larger than the physical ~65 ng, so that the elements (1.5e3 rad/s here) are
-    # resolved by the physics step (omega dt = 0.3), yet light enough that inertia does not show:
-    # halving it or physics.max_step changes no metric beyond issue #9's tolerance
-    # (benchmarks/convergence.py). Validation rejects omega dt or (c/m) dt above 0.7.
-    mass: float = 2.5e-5
-    substrate_friction: float = 2e-6  # N, static friction that keeps it in place
+    viscoelastic: ViscoelasticConfig = field(default_factory=ViscoelasticConfig)
+    substrate_friction: float = 2e-6  # N, Coulomb friction that keeps it in place
     adhesion: AdhesionConfig = field(default_factory=AdhesionConfig)
 
 
@@ -484,7 +500,7 @@ class FaultsConfig:
 class PhysicsConfig:
     """Fixed physics step: a whole number of substeps per control period."""
 
-    max_step: float = 2e-4  # s, largest physics step (see ObjectConfig.mass)
+    max_step: float = 5e-3  # s, largest physics step: converged to 2 % and better (benchmarks/convergence.py)
 
 
 @dataclass

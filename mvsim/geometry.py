@@ -8,7 +8,6 @@ the gripper axis, pointing from the jaws' base to the tips. The jaw on +y is
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 
@@ -79,33 +78,22 @@ def tips_centre(g: GripperConfig, pose: GripperPose) -> np.ndarray:
     return to_world(np.array([[g.reach, 0.0]]), pose.x, pose.y, pose.angle)[0]
 
 
-@lru_cache(maxsize=32)
-def _interpolation_matrix(elements: int, vertices: int) -> np.ndarray:
-    """(vertices, elements) weights of the band-limited periodic interpolation."""
-    eye = np.eye(elements)
-    spectrum = np.fft.rfft(eye, axis=0)  # (harmonics, elements)
-    weights = np.full(spectrum.shape[0], 2.0)
-    weights[0] = 1.0
-    if elements % 2 == 0:
-        weights[-1] = 1.0
-    t = np.arange(vertices) * (elements / vertices)  # element index units
-    h = np.arange(spectrum.shape[0])
-    phase = np.exp(2j * np.pi * np.outer(t, h) / elements)  # (vertices, harmonics)
-    m = ((phase * weights[None, :]) @ spectrum).real / elements
-    m.setflags(write=False)
-    return m
+def disc_outline(center: tuple[float, float], radius: float, cuts: list[tuple[float, float, float]], vertices: int, start: float = 0.0) -> np.ndarray:
+    """Closed outline (vertices, 2), m, of a disc of ``radius`` flattened by ``cuts``.
 
-
-def outline(center: tuple[float, float], angle: float, radii: np.ndarray, vertices: int) -> np.ndarray:
-    """Closed outline (vertices, 2), m, through radii (K,) at K equally spaced angles.
-
-    The radius between the elements is the trigonometric (band-limited)
-    interpolation of the element radii, so a squeezed object flattens smoothly.
+    Each cut (nx, ny, u) is a flat contact: the plane u (m) inside the disc,
+    facing the unit normal (nx, ny) that points from the part into the
+    object. Vertices at equal angles from ``start`` (rad); one that falls on
+    a flat lies on its plane, so a flat spanning two vertices is exact.
     """
-    radii = np.asarray(radii, dtype=float)
-    r = _interpolation_matrix(radii.size, vertices) @ radii
-    a = np.arange(vertices) * (2.0 * np.pi / vertices) + angle
-    return np.stack([center[0] + r * np.cos(a), center[1] + r * np.sin(a)], axis=1)
+    a = np.arange(vertices) * (2.0 * np.pi / vertices) + start
+    d = np.stack([np.cos(a), np.sin(a)], axis=1)
+    r = np.full(vertices, float(radius))
+    for nx, ny, u in cuts:
+        facing = -(d[:, 0] * nx + d[:, 1] * ny)  # along the direction towards the part
+        on = facing > 0.0
+        r[on] = np.minimum(r[on], (radius - u) / facing[on])
+    return np.stack([center[0] + r * d[:, 0], center[1] + r * d[:, 1]], axis=1)
 
 
 def world_scene(gripper: GripperConfig, pose: GripperPose, object_outline: np.ndarray, object_z: float, scene: SceneConfig) -> Scene:
@@ -119,7 +107,7 @@ def initial_scene(gripper: GripperConfig, obj: ObjectConfig, scene: SceneConfig,
     """The undeformed object and the gripper at ``pose`` (default: the configured start)."""
     if pose is None:
         pose = GripperPose(gripper.position[0], gripper.position[1], gripper.angle, gripper.jaw_gap, gripper.plunger_position)
-    ring = outline((obj.position[0], obj.position[1]), 0.0, np.full(obj.elements, obj.diameter / 2.0), scene.outline_vertices)
+    ring = disc_outline((obj.position[0], obj.position[1]), obj.diameter / 2.0, [], scene.outline_vertices, gripper.angle + np.pi / 2.0)
     return world_scene(gripper, pose, ring, obj.position[2], scene)
 
 

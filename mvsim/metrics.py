@@ -31,10 +31,10 @@ Definitions
   instead: the bias and RMS of measured - true gap over force control and hold.
 - Release: detached once neither tip touches nor holds the object, for good;
   release time from the stage's start to that sample; stuck to a tip if a
-  tip held it by adhesion alone (bonded, surfaces apart) at some sample;
-  drag = the object's path while so held (bond separations, a few nm, are
-  in ``state.mcap`` as ``true.separation_*``: they are the joint's numerical
-  give, not a metric).
+  tip held it by adhesion alone (bonded, no tip pressing on it and the
+  plunger not pushing it) at some sample; drag = the object's path while so
+  held (the bonds' cohesive-zone openings, up to ``object.adhesion.range``,
+  are in ``state.mcap`` as ``true.separation_*``).
 """
 
 from __future__ import annotations
@@ -195,8 +195,10 @@ def release(df: pd.DataFrame) -> dict[str, Any]:
     free = ~(touching | bonded)
     when = settling_time(t, free, t[0])
     xy = rows[["true.object_x", "true.object_y"]].to_numpy()
-    # The drag: the object's path over the periods that began with a tip holding it by adhesion alone.
-    held_apart = bonded & ~touching
+    # The drag: the object's path over the periods that began with a tip holding it by adhesion alone
+    # (bonded, no tip pressing on it, the plunger not pushing it).
+    pushed = rows["true.plunger_contact"].to_numpy(bool) if "true.plunger_contact" in rows else np.zeros(len(rows), bool)
+    held_apart = bonded & ~touching & ~pushed
     steps = np.hypot(*np.diff(xy, axis=0).T)
     return {
         "detached": bool(free[-1]),

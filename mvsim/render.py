@@ -118,6 +118,11 @@ class Renderer:
         # frame drew into are converted and then restored.
         self._canvas = np.full((h, w), self._grey, dtype=np.float32)
         self._canvas_dirty: list[tuple[int, int, int, int]] = []  # the last frame's boxes, restored at the next
+        # How much of each pixel the shapes drawn so far cover (sharp drawing): where a shape's edge
+        # meets an earlier one's, both partly covering a pixel, they abut (the scene's bodies are
+        # disjoint), so the new one takes background, not the blend of what is there: without this
+        # a jaw pressed on the object would show a(1 - a) of background along the face.
+        self._cover = np.zeros((h, w), dtype=np.float32)
         self._labels = np.zeros((h, w), dtype=np.uint16)  # scratch, all zero between draws
         self._bands: dict[str, tuple] = {}  # shape name -> its last outline's band, reused while unchanged
         self._frame: np.ndarray | None = None  # render_into's buffer
@@ -151,16 +156,17 @@ class Renderer:
     def _render(self, scene: Scene, camera: Camera, frame: np.ndarray, fresh: bool) -> np.ndarray:
         if camera.resolution != self.resolution:
             raise ValueError(f"renderer is {self.resolution} px, camera is {camera.resolution} px")
-        canvas = self._canvas
+        canvas, cover = self._canvas, self._cover
         for x0, y0, x1, y1 in self._canvas_dirty:
             canvas[y0:y1, x0:x1] = self._grey
+            cover[y0:y1, x0:x1] = 0.0
         w, h = self.resolution
         boxes = []
         if camera.f_number is not None:
             boxes = self._draw_layers(scene, camera)
         else:
             for shape in scene.shapes:
-                box = self._draw(canvas, camera.project(shape.polygon), float(shape.grey), shape.name)
+                box = self._draw(canvas, camera.project(shape.polygon), float(shape.grey), shape.name, cover)
                 if box is not None:
                     boxes.append(box)
         if camera.f_number is None and self.blur_sigma > 0 and boxes:
@@ -213,8 +219,11 @@ class Renderer:
             boxes.append(box)
         return boxes
 
-    def _draw(self, img: np.ndarray, uv: np.ndarray, grey: float, shape_id: str = ""):
-        """Composite one polygon (vertices in px) onto ``img``; returns its pixel box."""
+    def _draw(self, img: np.ndarray, uv: np.ndarray, grey: float, shape_id: str = "", covered: np.ndarray | None = None):
+        """Composite one polygon (vertices in px) onto ``img``; returns its pixel box.
+
+        With ``covered`` (what earlier shapes cover of each pixel, updated here) an edge pixel
+        that an earlier shape's edge shares is composited as abutting (:func:`_blend`)."""
         h, w = img.shape
         x0 = max(int(np.floor(uv[:, 0].min())) - 2, 0)
         y0 = max(int(np.floor(uv[:, 1].min())) - 2, 0)
@@ -229,24 +238,32 @@ class Renderer:
             cy = _interval_cover(np.arange(y0, y1), uv[:, 1].min(), uv[:, 1].max()).astype(np.float32)
             fx, fy = np.nonzero(cx >= 1.0)[0], np.nonzero(cy >= 1.0)[0]
             roi = img[y0:y1, x0:x1]
+            croi = None if covered is None else covered[y0:y1, x0:x1]
             g = np.float32(grey)
             if fx.size and fy.size:
                 a, b, c, d = fy[0], fy[-1] + 1, fx[0], fx[-1] + 1
                 roi[a:b, c:d] = g
-                for rows, cols in ((slice(0, a), slice(None)), (slice(b, None), slice(None)), (slice(a, b), slice(0, c)), (slice(a, b), slice(d, None))):
-                    part = roi[rows, cols]
-                    if part.size:
-                        part += np.outer(cy[rows], cx[cols]) * (g - part)
+                if croi is not None:
+                    croi[a:b, c:d] = 1.0
+                strips = ((slice(0, a), slice(None)), (slice(b, None), slice(None)), (slice(a, b), slice(0, c)), (slice(a, b), slice(d, None)))
             else:
-                roi += np.outer(cy, cx) * (g - roi)
+                strips = ((slice(None), slice(None)),)
+            for rows, cols in strips:
+                part = roi[rows, cols]
+                if part.size:
+                    share = np.outer(cy[rows], cx[cols])
+                    if croi is None:
+                        part += share * (g - part)
+                    else:
+                        prev = croi[rows, cols]
+                        part[...] = _blend(part, share, g, prev, self._grey)
+                        prev[...] = np.minimum(prev + share, 1.0)
             return (x0, y0, x1, y1)
         cached = self._bands.get(shape_id)
         if cached is not None and cached[0] == grey and cached[1].shape == uv.shape and np.abs(cached[1] - uv).max() <= REUSE_TOLERANCE_PX:
             # Same outline in the image as last frame: reuse its band.
             _, _, pts, bx, by, cover = cached
-            under = img[by, bx]
-            cv2.fillPoly(img, [pts], grey, cv2.LINE_8, _SHIFT)
-            img[by, bx] = under + cover * (np.float32(grey) - under)
+            self._fill(img, pts, bx, by, cover, grey, covered)
             return (x0, y0, x1, y1)
         pts = np.rint(uv * _SCALE).astype(np.int32)
         labels = self._labels
@@ -273,14 +290,38 @@ class Renderer:
         else:
             seg = labels[by, bx].astype(np.int64) - 1
         labels[by, bx] = 0
-        under = img[by, bx]
-        cv2.fillPoly(img, [pts], grey, cv2.LINE_8, _SHIFT)
         centres = np.stack([bx, by], axis=1).astype(float)
         sd = _smooth_signed_distance(centres, seg, uv) if smooth else _band_signed_distance(centres, seg, uv)
         cover = np.clip(0.5 - sd, 0.0, 1.0).astype(np.float32)
-        img[by, bx] = under + cover * (np.float32(grey) - under)
+        self._fill(img, pts, bx, by, cover, grey, covered)
         self._bands[shape_id] = (grey, uv.copy(), pts, bx, by, cover)
         return (x0, y0, x1, y1)
+
+    def _fill(self, img: np.ndarray, pts: np.ndarray, bx: np.ndarray, by: np.ndarray, cover: np.ndarray, grey: float, covered: np.ndarray | None) -> None:
+        """Fill a polygon's interior and blend its edge band (pixels ``bx``, ``by`` covered ``cover``)."""
+        under = img[by, bx]
+        cv2.fillPoly(img, [pts], grey, cv2.LINE_8, _SHIFT)
+        g = np.float32(grey)
+        if covered is None:
+            img[by, bx] = under + cover * (g - under)
+            return
+        prev = covered[by, bx]
+        img[by, bx] = _blend(under, cover, g, prev, self._grey)
+        cv2.fillPoly(covered, [pts], 1.0, cv2.LINE_8, _SHIFT)
+        covered[by, bx] = np.minimum(prev + cover, 1.0)
+
+
+def _blend(under: np.ndarray, share: np.ndarray, grey: np.float32, prev: np.ndarray, background: float) -> np.ndarray:
+    """A shape covering ``share`` of pixels that hold ``under``, of which earlier shapes cover ``prev``.
+
+    Where an earlier edge shares the pixel and the two fit in it, they abut: the new shape
+    takes the pixel's background, as a camera sees two bodies side by side. Elsewhere it lies
+    over what is there (an interior it overlaps)."""
+    over = under + share * (grey - under)
+    abut = (prev > 0.0) & (prev < 1.0) & (prev + share <= 1.0 + 1e-6)
+    if abut.any():
+        over = np.where(abut, under + share * (grey - np.float32(background)), over)
+    return over
 
 
 _SMOOTH_TURN = math.radians(8.0)

@@ -30,7 +30,7 @@ from mvsim.cmdline import EXIT_FAILED, Parser, os_error
 from mvsim.runio import write_json_atomic
 from mvsim.runs import PLAN
 
-EXPERIMENTS = ["gripper_position", "camera_control", "camera_original", "jaw_position", "force_control", "calibration", "stability", "showcase", "original_generation", "stability_microscope", "realistic_controllers", "robustness"]
+EXPERIMENTS = ["gripper_position", "camera_control", "camera_original", "jaw_position", "force_control", "calibration", "stability", "showcase", "original_generation", "stability_microscope", "materials", "realistic_controllers", "robustness"]
 STOP_WAIT = 10.0  # s a sweep gets to stop after SIGTERM before it is killed
 
 

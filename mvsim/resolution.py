@@ -23,7 +23,7 @@ import numpy as np
 from mvsim.camera import Camera
 from mvsim.config import Config, GapMethod
 from mvsim.geometry import GripperPose, aligned_pose, plane_z, world_scene
-from mvsim.geometry import outline as ring
+from mvsim.geometry import disc_outline
 from mvsim.render import Renderer
 from mvsim.scene import Scene, Shape
 from mvsim.seeding import component_rng
@@ -47,7 +47,7 @@ class Resolution:
 def _scene(cfg: Config, pose: GripperPose, jaw_shift: float) -> Scene:
     """The aligned scene with the upper (left) jaw moved ``jaw_shift`` m away from the axis."""
     o = cfg.object
-    body = ring((o.position[0], o.position[1]), 0.0, np.full(o.elements, o.diameter / 2.0), cfg.scene.outline_vertices)
+    body = disc_outline((o.position[0], o.position[1]), o.diameter / 2.0, [], cfg.scene.outline_vertices, cfg.gripper.angle + np.pi / 2.0)
     scene = world_scene(cfg.gripper, pose, body, cfg.object.position[2], cfg.scene)
     c, s = np.cos(pose.angle), np.sin(pose.angle)
     normal = np.array([-s, c]) * jaw_shift

@@ -30,7 +30,8 @@ from mvsim.config import ActuatorConfig, Config, ConfigError, PiezoConfig
 from mvsim.controllers import STAGE_CHOICES
 from mvsim.episode import MIN_TIMEOUT_PERIODS
 from mvsim.geometry import GripperPose, aligned_pose, gripper_local_parts, plane_z, to_world
-from mvsim.plant import element_damping_rate, element_frequency, substeps_per_period
+from mvsim.plant import substeps_per_period
+from mvsim.softobject import mass
 from mvsim.recorder import image_policy
 
 # Share of the lumped object's linear range a reference squeeze may use; the
@@ -74,19 +75,19 @@ MAX_FILTER_SIZE = 31  # px, median filter aperture
 MAX_DECIMATION = 16
 MAX_CONTACT_CLEARANCE_PX = 5.0  # px of background left between a jaw face and the object
 MAX_OUTLINE_VERTICES = 4096
-MAX_ELEMENTS = 64  # object elements, each a body with three joints
 MAX_STIFFNESS = 1e4  # N/m
-MAX_MASS = 1.0  # kg
+MIN_DENSITY, MAX_DENSITY = 1.0, 3e4  # kg/m^3: a foam to the densest metals
 MAX_FORCE = 1.0  # N (reference force, substrate friction)
-MAX_HAMAKER = 1e-16  # J
-MIN_CUTOFF, MAX_CUTOFF = 1e-12, 1e-6  # m
+MAX_WORK_OF_ADHESION = 10.0  # J/m^2, far above any surface's (~0.1)
+ADHESION_MODELS = ("jkr", "dmt")
 MAX_ADHESION_RANGE = 1e-3  # m
 MAX_FRICTION = 10.0  # Coulomb coefficient
-MAX_RELAXATION_TIME = 1.0  # s
-# pymunk's integrator per physics step dt: an element is resolved while omega dt stays below this
-# (unstable beyond ~2; benchmarks/convergence.py), and its dashpot is exact while (c/m) dt does.
-MAX_OMEGA_DT = 0.7
-MAX_DAMPING_DT = 0.7
+MAX_RELAXATION_TIME = 1.0  # s, Kelvin-Voigt retardation
+MAX_STRESS_RELAXATION_TIME = 1e4  # s, a Maxwell arm's
+# The object is massless (quasi-static): its inertial time must be this far below every time the run
+# resolves, or the inertia the model drops would show.
+MAX_INERTIAL_SHARE = 0.1
+MAX_STRAIN = 0.1  # squeeze / diameter up to which the linear (paper Eq. 6) object is taken to hold
 MAX_GAIN = 1e6  # any controller gain
 MAX_SETTLE_BAND_PX = 100.0  # px
 MAX_LENGTH_MEASUREMENTS = 1000
@@ -94,7 +95,7 @@ MAX_REPEATS = 10_000  # stability.repeats
 MAX_SEED = 2**63 - 1
 # -- limits of a run's work, from its longest possible stages ------------------------------------
 MAX_PERIODS = 2e5  # control periods: each renders, measures and keeps a state record in memory
-MAX_PHYSICS_STEPS = 5e7  # pymunk steps, ~15 us each here: ~13 min
+MAX_PHYSICS_STEPS = 5e7  # physics steps, ~25 us each in contact here: ~20 min
 MAX_RENDERED_PIXELS = 5e10  # pixels rendered over the run (with noise ~20 ms per Mpx here: ~17 min)
 
 _DEFAULTS = Config()
@@ -103,12 +104,8 @@ _INVERSE_WORK = ("calibration.jaw_velocity", "physics.max_step")
 
 
 def linear_squeeze_range(obj) -> float:
-    """Largest squeeze, m, before the elements next to the squeezed pair touch the tips.
-
-    Each element is a 360/K degree slice: a flat tip pressing on one reaches
-    its neighbours once it has moved R (1 - cos(pi / K)) in from the apex.
-    """
-    return obj.diameter * (1.0 - math.cos(math.pi / obj.elements))
+    """Largest squeeze, m, for which the object's linear law (paper Eq. 6) is taken to hold: MAX_STRAIN of D."""
+    return MAX_STRAIN * obj.diameter
 
 
 # -- single keys ------------------------------------------------------------------------------
@@ -295,14 +292,18 @@ def _object_keys(cfg: Config) -> None:
     _vector("object.position", obj.position, 3, -MAX_POSITION, MAX_POSITION, "m")
     _bounded("object.diameter", obj.diameter, MIN_SIZE, MAX_SIZE, "m")
     _positive("object.stiffness", obj.stiffness, MAX_STIFFNESS, "N/m")
-    _positive("object.mass", obj.mass, MAX_MASS, "kg")
+    _bounded("object.density", obj.density, MIN_DENSITY, MAX_DENSITY, "kg/m^3")
     _non_negative("object.relaxation_time", obj.relaxation_time, MAX_RELAXATION_TIME, "s")
+    _non_negative("object.viscoelastic.stiffness", obj.viscoelastic.stiffness, MAX_STIFFNESS, "N/m")
+    _non_negative("object.viscoelastic.relaxation_time", obj.viscoelastic.relaxation_time, MAX_STRESS_RELAXATION_TIME, "s")
     _non_negative("object.substrate_friction", obj.substrate_friction, MAX_FORCE, "N")
-    if not (4 <= obj.elements <= MAX_ELEMENTS and obj.elements % 2 == 0):
-        raise ConfigError("object.elements", f"must be an even number >= 4 and <= {MAX_ELEMENTS} (got {obj.elements})")
     a = obj.adhesion
-    _non_negative("object.adhesion.hamaker", a.hamaker, MAX_HAMAKER, "J")
-    _bounded("object.adhesion.cutoff", a.cutoff, MIN_CUTOFF, MAX_CUTOFF, "m")
+    if a.model not in ADHESION_MODELS:
+        raise ConfigError("object.adhesion.model", f"must be one of {', '.join(ADHESION_MODELS)} (got {a.model!r})")
+    _non_negative("object.adhesion.work", a.work, MAX_WORK_OF_ADHESION, "J/m^2")
+    if a.tip_radius is not None:
+        _bounded("object.adhesion.tip_radius", a.tip_radius, MIN_SIZE, MAX_SIZE, "m")
+    _bounded("object.adhesion.edge_radius", a.edge_radius, MIN_SIZE, MAX_SIZE, "m")
     _positive("object.adhesion.range", a.range, MAX_ADHESION_RANGE, "m")
     _finite("object.adhesion.variation", a.variation)
     if not 0 <= a.variation < 1:
@@ -508,7 +509,6 @@ def _relations(cfg: Config, closed_loop: bool) -> None:
     cam, grip, obj = cfg.camera, cfg.gripper, cfg.object
     for lo, hi, why in GREY_ORDER:
         _less(cfg, lo, hi, why)
-    _less(cfg, "object.adhesion.cutoff", "object.adhesion.range", "a bond breaks once stretched past the range")
 
     radius = obj.diameter / 2.0
     _require(cfg, grip.jaw_gap > radius, {
@@ -547,8 +547,8 @@ def _relations(cfg: Config, closed_loop: bool) -> None:
 
     squeeze = cfg.reference_force / obj.stiffness
     linear = LINEAR_MARGIN * linear_squeeze_range(obj)
-    beyond = f"needs a squeeze of {squeeze:g} m at object.stiffness {obj.stiffness:g} N/m, beyond the {linear:g} m the object's elements stay linear"
-    _require(cfg, squeeze <= linear, {k: beyond for k in ("reference_force", "object.stiffness", "object.diameter", "object.elements")})
+    beyond = f"needs a squeeze of {squeeze:g} m at object.stiffness {obj.stiffness:g} N/m, beyond the {linear:g} m the object's linear law is taken to hold"
+    _require(cfg, squeeze <= linear, {k: beyond for k in ("reference_force", "object.stiffness", "object.diameter")})
     _require(cfg, grip.plunger_width < obj.diameter - squeeze, {
         "gripper.plunger_width": f"must be narrower than the squeezed object ({obj.diameter - squeeze:g} m) so it fits between the closed jaws (got {grip.plunger_width!r})",
         "object.diameter": f"must exceed gripper.plunger_width {grip.plunger_width:g} m plus the squeeze {squeeze:g} m so the plunger fits between the closed jaws (got {obj.diameter!r})",
@@ -692,16 +692,24 @@ def _work(cfg: Config) -> None:
 
 
 def _integration(cfg: Config) -> None:
-    """The object's elements must be resolved by the physics step, or the run would be numerically wrong."""
-    dt = 1.0 / cfg.sample_hz / substeps_per_period(cfg.sample_hz, cfg.physics.max_step)
-    omega, rate = element_frequency(cfg.object), element_damping_rate(cfg.object)
-    checks = (
-        (omega, "omega", MAX_OMEGA_DT, f"the object's elements ring at {omega:.3g} rad/s (object.stiffness, object.mass, object.elements)", "lower physics.max_step or raise object.mass"),
-        (rate, "(c/m)", MAX_DAMPING_DT, f"the elements' dashpot (object.relaxation_time over object.mass) damps at {rate:.3g} 1/s", "lower physics.max_step or object.relaxation_time, or raise object.mass"),
-    )
-    for value, name, limit, what, remedy in checks:
-        if value * dt > limit:
-            raise ConfigError("physics.max_step", f"{what}: a physics step of {dt:.3g} s gives {name} dt = {value * dt:.2g} > {limit}; {remedy}")
+    """The massless object must be quasi-static: its fastest mode, the mass between both jaws'
+    contacts (stiffness 4 k at once, Maxwell arm included; dashpot 4 k relaxation_time), must be far
+    faster than anything the run resolves: the control period, the actuators' lags, the retardation."""
+    obj, grip = cfg.object, cfg.gripper
+    m = mass(obj)
+    k = 4.0 * (obj.stiffness + obj.viscoelastic.stiffness)  # N/m
+    c = 4.0 * obj.stiffness * obj.relaxation_time  # N s/m
+    # Overdamped, its inertial pole acts over m / c (the slow pole is the retardation, which the model
+    # keeps); underdamped, it rings at sqrt(k / m).
+    overdamped = c * c >= 4.0 * m * k
+    mode = m / c if overdamped else math.sqrt(m / k)
+    times = {"the control period": 1.0 / cfg.sample_hz, "object.relaxation_time": obj.relaxation_time}
+    times.update({f"gripper.{a}.time_constant": getattr(grip, a).time_constant for a in ("stage", "jaws", "plunger")})
+    name, shortest = min(((n, t) for n, t in times.items() if t > 0.0), key=lambda nt: nt[1])
+    if mode > MAX_INERTIAL_SHARE * shortest:
+        how = "its inertial pole (m / c) acts over" if overdamped else "it rings (sqrt(m / 4k)) over"
+        raise ConfigError("object.density", f"the object's mass ({m:.3g} kg from object.density and object.diameter): {how} {mode:.3g} s, "
+                          f"more than {MAX_INERTIAL_SHARE:g} of {name} ({shortest:.3g} s): the massless model would drop it")
 
 
 def validate(cfg: Config, closed_loop: bool = True) -> None:

@@ -5,7 +5,8 @@ import pytest
 
 from mvsim.config import Config, SceneConfig
 from mvsim.geometry import aligned_pose, to_world
-from mvsim.plant import FORCE, LENGTH, Command, Plant, pull_off_force, snapshot, substeps_per_period
+from mvsim.plant import Command, Plant, snapshot, substeps_per_period
+from mvsim.softobject import mass, pull_off_force
 from mvsim.seeding import component_rng
 from mvsim.validate import linear_squeeze_range
 
@@ -122,7 +123,7 @@ def test_adhesion_keeps_the_object_on_a_tip_until_the_plunger_pushes_it_off(seed
 
 def test_without_adhesion_the_object_stays_between_the_jaws():
     c = aligned_config()
-    c.object.adhesion.hamaker = 0.0
+    c.object.adhesion.work = 0.0
     plant = make_plant(c)
     for _ in range(90):
         t = plant.truth()
@@ -133,9 +134,21 @@ def test_without_adhesion_the_object_stays_between_the_jaws():
     assert abs(t.object_centre[1] - c.object.position[1]) < 5e-6
 
 
-def test_default_pull_off_force_is_tens_of_micronewtons():
-    # Hamaker constant 1e-19 J, R = 250 um, d0 = 0.4 nm: a few tens of uN, comparable with the squeeze force.
-    assert 10e-6 < pull_off_force(Config().object) < 50e-6
+def test_pull_off_forces_follow_their_contact_models():
+    o = Config().object
+    # JKR on a flat tip, R* = R = 250 um, w = 0.02 J/m^2: 1.5 pi R w = 23.6 uN, comparable with the squeeze force.
+    assert pull_off_force(o) == pytest.approx(1.5 * math.pi * 250e-6 * 0.02)
+    o.adhesion.model = "dmt"
+    assert pull_off_force(o) == pytest.approx(2.0 * math.pi * 250e-6 * 0.02)
+    # A curved tip and an edge: the contact as small as their radius (in series with the object's).
+    o.adhesion.tip_radius = 250e-6
+    assert pull_off_force(o) == pytest.approx(2.0 * math.pi * 125e-6 * 0.02)
+    assert pull_off_force(o, edge=True) == pytest.approx(2.0 * math.pi * 0.02 / (1 / 250e-6 + 1 / o.adhesion.edge_radius))
+
+
+def test_the_object_has_its_physical_mass():
+    o = Config().object
+    assert mass(o) == pytest.approx(1000.0 * math.pi / 6 * (500e-6) ** 3)  # 65 ug of water
 
 
 def test_velocity_limits_and_lag_are_respected():
@@ -203,13 +216,6 @@ def test_rotation_moves_the_tips_with_the_stage():
     jaw = scene.get("jaw_left").polygon
     along = jaw[1] - jaw[0]  # the jaw's first edge runs along the gripper axis
     assert math.atan2(along[1], along[0]) == pytest.approx(t.pose.angle, abs=1e-9)
-    # The pymunk bodies the contacts act on are where the pose says, turned with the stage.
-    for side, sign in (("left", 1.0), ("right", -1.0)):
-        body = plant.jaws[side]
-        off = sign * t.pose.jaw_gap
-        expected = (t.pose.x - math.sin(t.pose.angle) * off, t.pose.y + math.cos(t.pose.angle) * off)
-        assert (body.position.x * LENGTH, body.position.y * LENGTH) == pytest.approx(expected, abs=1e-12)
-        assert body.angle == pytest.approx(t.pose.angle, abs=1e-9)
 
 
 def _rollout(seed: int):
@@ -228,28 +234,22 @@ def test_two_seeded_rollouts_are_identical():
     assert a == b
 
 
-def test_snapshot_matches_the_bodies():
+def test_snapshot_shows_the_object_flattened_against_the_jaws():
     c = aligned_config()
     plant = make_plant(c)
     squeeze(plant, c.object.diameter, 10e-6)
     scene = snapshot(plant, SceneConfig())
-    for side in ("left", "right"):
-        tip = plant.tip_shapes[side]
-        world = np.array([tip.body.local_to_world(v) for v in tip.get_vertices()]) * LENGTH
-        jaw = scene.get(f"jaw_{side}").polygon
-        # The tip's front corners are the rendered jaw bar's front corners.
-        front = world[np.argsort(world[:, 0])[-2:]]
-        bar_front = jaw[np.argsort(jaw[:, 0])[-2:]]
-        assert np.allclose(np.sort(front, axis=0), np.sort(bar_front, axis=0), atol=1e-12)
-    obj = scene.get("object").polygon
-    centre = plant.centre.position
-    radii = plant.element_radii()
-    # The outline passes through every element's apex.
-    for body, r in zip(plant.elements, radii):
-        d = (body.position - centre).normalized()
-        apex = np.array([centre.x + d.x * r / LENGTH, centre.y + d.y * r / LENGTH]) * LENGTH
-        assert np.min(np.hypot(*(obj - apex).T)) < 0.5e-6
     t = plant.truth()
+    obj = scene.get("object").polygon
+    # The outline's extremes across the axis lie on the jaws' inner faces: the faces flatten it.
+    for side, sign in (("left", 1.0), ("right", -1.0)):
+        jaw = scene.get(f"jaw_{side}").polygon
+        face = jaw[:, 1].min() if sign > 0 else jaw[:, 1].max()
+        extreme = obj[:, 1].max() if sign > 0 else obj[:, 1].min()
+        assert extreme == pytest.approx(face, abs=1e-9)
+        # ... over a flat patch: several vertices on the face.
+        assert np.sum(np.abs(obj[:, 1] - face) < 1e-9) >= 3
+    assert t.object_length == pytest.approx(obj[:, 1].max() - obj[:, 1].min(), abs=1e-9)
     assert t.object_length < c.object.diameter - 9e-6
     assert scene.get("plunger").polygon[:, 0].max() == pytest.approx(t.pose.x + c.gripper.reach - c.gripper.plunger_setback, abs=1e-12)
 
@@ -276,19 +276,44 @@ def test_the_jaws_meet_the_object_at_its_rendered_outline():
     assert clear > -0.2e-6  # at the first push
 
 
-def test_contact_force_keeps_the_object_in_balance_beyond_the_linear_range():
-    """The jaws' contact forces, not the elements' springs: equal and opposite, and stiffening as more elements touch."""
+def test_the_squeeze_is_the_material_law_in_balance():
+    """Deep and slow: the two jaws' forces balance (but for friction), the relaxed force is k x and the
+    elastic force is the contact force less the dashpot's c v (paper Eq. 6 with its Kelvin-Voigt element)."""
     c = aligned_config()
-    samples = squeeze(make_plant(c), c.object.diameter, 70e-6)
+    v = 0.05e-3
+    samples = squeeze(make_plant(c), c.object.diameter, 40e-6, jaw_velocity=v)
     deep = samples[-1]
     comp = c.object.diameter - deep.object_length
-    assert comp > 70e-6
     left, right = deep.contact_force
-    assert abs(left - right) <= c.object.substrate_friction + 0.5e-6
-    # Past the linear range neighbouring elements meet the jaw too: more force than k x, and more
-    # than the springs of the elements alone would give along the squeeze.
-    assert deep.force > 1.2 * c.object.stiffness * comp
-    assert deep.force > 1.2 * 0.5 * (deep.element_force[0] + deep.element_force[1])
+    assert abs(left - right) <= c.object.substrate_friction + 1e-12
+    k, tau = c.object.stiffness, c.object.relaxation_time
+    assert 0.5 * (deep.element_force[0] + deep.element_force[1]) == pytest.approx(k * comp, rel=1e-6)
+    # Each contact's dashpot, 2 k tau, at the jaw's closing speed v.
+    assert deep.force == pytest.approx(k * comp + 2 * k * tau * v, rel=1e-3)
+
+
+def test_a_viscoelastic_object_relaxes_under_a_held_squeeze():
+    """A standard linear solid: the force jumps with the arm's stiffness, then relaxes to the
+    spring's alone with the arm's time constant."""
+    c = aligned_config()
+    c.object.viscoelastic.stiffness = c.object.stiffness
+    c.object.viscoelastic.relaxation_time = 0.5
+    c.object.relaxation_time = 0.0
+    plant = make_plant(c)
+    squeeze(plant, c.object.diameter, 20e-6, jaw_velocity=0.5e-3)
+    forces, lengths = [], []
+    for _ in range(121):
+        plant.step(Command())  # the first period: the jaws' lag runs out
+        t = plant.truth()
+        forces.append(t.force)
+        lengths.append(t.object_length)
+    held, comp = np.array(forces[1:]), c.object.diameter - lengths[-1]
+    assert np.ptp(lengths[1:]) < 1e-12  # held still
+    assert held[0] > 1.5 * c.object.stiffness * comp  # fast: both springs
+    assert np.all(np.diff(held) < 0)
+    assert held[-1] == pytest.approx(c.object.stiffness * comp, rel=1e-3)  # 4 s = 8 tau later
+    excess = held - c.object.stiffness * comp
+    assert excess[30] / excess[0] == pytest.approx(math.exp(-1.0 / 0.5), rel=1e-9)  # 30 periods = 1 s
 
 
 def test_period_mean_and_peak_bracket_the_force_during_a_steady_squeeze():
@@ -303,39 +328,44 @@ def test_period_mean_and_peak_bracket_the_force_during_a_steady_squeeze():
         assert after.contact_force_peak == pytest.approx(after.contact_force, rel=1e-6)
 
 
-def test_a_bond_pulls_off_at_the_hamaker_force_and_lets_go_within_its_range():
+_SIDE = {"left": 0, "right": 1}
+
+
+def test_a_bond_pulls_off_at_its_force_and_lets_go_past_its_cohesive_zone():
     c = aligned_config()
     c.object.substrate_friction = 1e-3  # the object stays put: only the bonds can give
-    plant = make_plant(c, sample_hz=1000.0)  # sampled every 5 physics steps: the pull-off is not missed
+    plant = make_plant(c, sample_hz=1000.0)  # sampled every physics step: the pull-off is not missed
     for _ in range(200):
         plant.step(Command(jaw=-0.05e-3))
     assert plant.truth().bonded == (True, True)
-    stronger = max(plant._pull_off, key=plant._pull_off.get)
-    pulls, separations, left_alone = [], [], None
+    weaker = min(plant.pull_off, key=plant.pull_off.get)
+    pulls, separations, left_alone, first_pull = [], [], None, None
     for _ in range(4000):
         plant.step(Command(jaw=0.02e-3))
         t = plant.truth()
-        pulls.append(-min(t.contact_force))
+        pulls.append(-t.contact_force[_SIDE[weaker]])
         separations.append(max(t.separation))
         if sum(t.bonded) == 1 and left_alone is None:
             left_alone = "left" if t.bonded[0] else "right"
+            first_pull = max(pulls)
+            weaker = left_alone  # now the one left
         if not any(t.bonded):
             break
     else:
         raise AssertionError("the bonds never let go")
-    # Both tips pull alike, so the weaker lets go first; the stronger holds to 70-90 % of its pull-off force
-    # (the bond gives a few nm under load, and what it holds falls off with that).
-    assert left_alone == stronger
-    f0 = plant._pull_off[stronger] * FORCE
-    assert 0.7 * f0 < max(pulls) <= 1.01 * f0
-    # It snaps: the bond is seen stretching (nm) before it goes, and once more than a fifth of the
-    # range apart, the element is gone within 3 ms (whether a 1 ms sample catches it there is chance).
-    assert max(separations) > 0.02 * c.object.adhesion.range
-    assert sum(s > 0.2 * c.object.adhesion.range for s in separations) <= 3
+    # Both tips pull alike (the object between them is in series with both), so the weaker lets go
+    # first, at its own pull-off force; the surfaces part at that force over the cohesive zone.
+    first = min(plant.pull_off, key=plant.pull_off.get)
+    assert left_alone != first
+    assert first_pull == pytest.approx(plant.pull_off[first], rel=1e-9)
+    assert max(pulls) == pytest.approx(plant.pull_off[left_alone], rel=1e-9)  # then the other, at its own
+    opening = [s for s, f in zip(separations, pulls) if s > 0]
+    assert opening and max(opening) <= c.object.adhesion.range
+    assert max(opening) > 0.5 * c.object.adhesion.range  # seen opening: 20 nm a step
 
 
 @pytest.mark.parametrize("stop", ["jaw_position", "force_control"])
-def test_periods_out_of_reach_skip_pymunk_and_change_nothing(config, monkeypatch, stop):
+def test_periods_out_of_reach_are_skipped_and_change_nothing(config, monkeypatch, stop):
     """The episode up to contact and through it, with and without the out-of-reach periods skipped:
     the same truth every period (to rounding), the first contact in the same period, and the skip taken."""
     from mvsim import vbfm
@@ -345,7 +375,7 @@ def test_periods_out_of_reach_skip_pymunk_and_change_nothing(config, monkeypatch
 
     def truths(skip: bool):
         if not skip:
-            monkeypatch.setattr(Plant, "_out_of_reach", lambda self: False)
+            monkeypatch.setattr(Plant, "_within_reach", lambda self: ("left", "right", "plunger"))
         loop = Loop(config(), vbfm.PAPER, Memory())
         steps = []
         advance = loop.plant._advance_free
@@ -367,11 +397,10 @@ def test_periods_out_of_reach_skip_pymunk_and_change_nothing(config, monkeypatch
 
 def test_a_closing_jaw_is_stepped_from_the_period_it_can_reach_the_object(monkeypatch):
     """Jaws closing at 0.5 mm/s (17 um a period) from 40 um off the object: the skip stops in time,
-    and the squeeze is the one of a plant stepped throughout (to 1e-4: where a pymunk body sits
-    differs by rounding, 1e-19 m, and which step a new contact starts in can follow it)."""
+    and the squeeze is the one of a plant stepped throughout ."""
     def run(skip: bool):
         if not skip:
-            monkeypatch.setattr(Plant, "_out_of_reach", lambda self: False)
+            monkeypatch.setattr(Plant, "_within_reach", lambda self: ("left", "right", "plunger"))
         plant = make_plant(aligned_config(clearance=40e-6))
         skipped, advance = [], plant._advance_free
         plant._advance_free = lambda: skipped.append(plant.time) or advance()

@@ -29,7 +29,7 @@ import pandas as pd
 
 from mvsim.cmdline import EXIT_FAILED, EXIT_INPUT, Parser, os_error
 from mvsim.recorder import read_frames, read_state
-from mvsim.reporting import catalog, figures as F, paper, robustness
+from mvsim.reporting import catalog, figures as F, materials, paper, robustness
 from mvsim.reporting.catalog import Run
 from mvsim.reporting.document import Document, Figure, Heading, Table, Text, table_from_frame, write_html, write_pdf
 from mvsim.runio import write_text_atomic
@@ -209,6 +209,8 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
     rob.to_csv(out / "robustness.csv", index=False)
     factors = robustness.factor_summary(rob)
     factors.to_csv(out / "robustness_factors.csv", index=False)
+    mats = materials.materials_table(runs)
+    mats.to_csv(out / "materials.csv", index=False)
     rank1, rank4 = robustness.rankings(runs)
     rank1.to_csv(out / "ranking_gripper.csv", index=False)
     rank4.to_csv(out / "ranking_force.csv", index=False)
@@ -216,8 +218,13 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
     beyond = [
         ("Force controllers and gap methods (Sec. 3.5)", "Every force controller with both gap methods; the last column is what the gap measurement achieved: "
          "RMS of measured - true jaw gap about its bias over force control and hold.", rel(comp4), "force_comparison.csv", 3),
-        ("Release (stage 6)", "Adhesion (Hamaker pull-off, falling to nothing over object.adhesion.range): when the jaws open, the weaker tip lets go and the "
-         "object stays on the other, which drags it until the plunger pushes it off. Dragged: the object's path while held by adhesion alone.", rel(release), "release.csv", 3),
+        ("Release (stage 6)", "Adhesion (a JKR pull-off on the tips' faces, a cohesive zone of object.adhesion.range): when the jaws open, both bonds pull "
+         "alike, the weaker lets go at its pull-off force and the object stays on the other, which drags it until the plunger pushes it past the tip's edge, "
+         "where the contact, and so the pull-off, is as small as the edge. Dragged: the object's path while held by adhesion alone.", rel(release), "release.csv", 3),
+        ("Materials: the paper's linear object against viscoelastic ones", "conf/experiment/materials.yaml: each material's own calibration (its slope against "
+         "the relaxed and the instantaneous stiffness), the VBFM error and the force settling. The paper's Eq. 6 assumes a linear elastic object "
+         "(object=paper); a hydrogel bead and a cell (standard linear solids, conf/object/) are stiffer at once than relaxed, so a line fitted at the "
+         "calibration's rate reads a held squeeze wrong as the stress relaxes.", rel(mats), "materials.csv", 2),
         ("Fig. 9: stability of the length measurements", "Standard deviation and range over the repeats of one scene. The paper: the original threshold method "
          "unstable, the new one stable.", rel(stab), "stability.csv", 1),
         ("Robustness: success rate per factor level", "Runs of the robustness study (conf/experiment/robustness.yaml) at each level, over all other factors and "
@@ -240,6 +247,12 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
         if title.startswith("Release") and show_df is not None:
             doc.add(Figure(f"Release in {catalog.relative_path(show.path, roots)}: each jaw's force on the object (symmetric log; negative: adhesion pulling), "
                            "the adhesion bonds and the plunger's contact, and the object's and the plunger's paths.", F.release(show_df)))
+        if title.startswith("Materials"):
+            series = {name: df for name, r in materials.series_runs(runs).items() if (df := _state(r)) is not None}
+            if series:
+                ref = next(iter(materials.series_runs(runs).values())).params["reference_force"]
+                doc.add(Figure("Force control and hold at 30 Hz for each material: the true force and the force VBFM measured from the images. "
+                               "The viscoelastic objects' true force drifts while the measured one holds the reference.", F.materials(series, ref)))
         if title.startswith("Fig. 9"):
             for r in paper.usable(runs, "stability", "stability"):
                 if r.params["label"] == "stability_microscope" or catalog.paper_scenario(r, ("task", "stability")):

@@ -276,6 +276,22 @@ def release(df: pd.DataFrame):
     return _done(fig)
 
 
+# -- materials ---------------------------------------------------------------------------------------
+def materials(series: dict[str, pd.DataFrame], reference: float):
+    """Force control and hold for each material: the true force and what VBFM measured."""
+    fig, axes = _fig(len(series), 1, height=1.9 * len(series) + 0.6, sharex=True)
+    for ax, (name, df) in zip(axes[:, 0], series.items()):
+        rows = df[df["stage"].isin(["force_control", "hold"])]
+        t = rows["t"] - rows["t"].iloc[0]
+        ax.plot(t, rows["true.contact_force"] * UN, label="true force")
+        ax.plot(t, rows["measured.force"] * UN, "--", label="measured (VBFM, Eq. 6)")
+        ax.axhline(reference * UN, color="k", lw=0.6, label="reference")
+        ax.set_ylabel(f"{name}\nforce (uN)")
+    axes[0, 0].legend(loc="lower right", ncol=3)
+    axes[-1, 0].set_xlabel("t from the start of force control (s)")
+    return _done(fig)
+
+
 # -- images ------------------------------------------------------------------------------------------
 def image_panels(panels: list[tuple[str, np.ndarray]], height: float = 2.6, cmap: str = "gray"):
     """Images side by side, each titled."""
