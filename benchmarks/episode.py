@@ -117,9 +117,9 @@ def run(cfg) -> dict:
         stages = episode_stages()
         for stage in stages:
             stage.step = timed("stage", stage.step)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         completed, _, _ = loop.run(stages, cfg.stop_after)
-        t1 = time.perf_counter()
+        t1, episode_cpu = time.perf_counter(), time.process_time() - c0
         recorder.close({})
         wall = time.perf_counter() - t0
         COST["recording"] += time.perf_counter() - t1
@@ -137,6 +137,7 @@ def run(cfg) -> dict:
         "stepped_periods": len(poses) - len(skipped),
         "simulated_s": plant.time,
         "wall_s": wall,
+        "cpu_s": episode_cpu,
         "periods": periods,
         "substeps": plant.substeps,
         "cost": cost,
@@ -271,6 +272,8 @@ def summarise(cfg, overrides: list[str], runs: list[dict]) -> dict:
         "stepped_periods": runs[0]["stepped_periods"],
         "physics_cpu_ms_per_period": statistics.median(r["physics_cpu_ms_per_period"] for r in runs),
         "real_time_factor_median": statistics.median(factors),
+        # Simulated time over the episode loop's process CPU time (the wall time drifts here; CPU time less).
+        "cpu_real_time_factor_median": statistics.median(r["simulated_s"] / r["cpu_s"] for r in runs),
         "real_time_factor_worst": min(factors),
         "floor_real_time_factor_median": statistics.median(r["simulated_s"] / r["floor_wall_s"] for r in runs),
         "floor_ratio": statistics.median(ratios),
@@ -291,6 +294,7 @@ def print_result(r: dict) -> None:
           f"{r['substeps_per_period']} physics substeps each, {r['resolution_px'][0]}x{r['resolution_px'][1]} px (completed: {r['completed']})")
     print(f"real-time factor over {r['repeats']} runs: median {r['real_time_factor_median']:.1f}x, worst {r['real_time_factor_worst']:.1f}x; "
           f"floor {r['floor_real_time_factor_median']:.1f}x; floor ratio {r['floor_ratio']:.2f}")
+    print(f"CPU real-time factor: median {r['cpu_real_time_factor_median']:.1f}x")
     print(f"physics: {r['physics_cpu_ms_per_period']:.3f} ms of CPU per stepped period ({r['stepped_periods']} of {r['periods']} periods stepped)")
     print(f"{'per period, ms':<16}{'episode':>9}{'floor':>9}")
     for name, ms in r["cost_per_period_ms"].items():

@@ -25,7 +25,7 @@ import re
 import sys
 import traceback
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Iterator
 
 import hydra
 import yaml
@@ -111,7 +111,8 @@ def execute(cfg: DictConfig, run_dir: Path, job: int | None, multirun: bool, on_
     if tag is not None:
         log.addFilter(tag)
     try:
-        _execute(cfg, Path(run_dir), job, multirun, on_claim, progress or tasks.Progress())
+        with _console_headlines() if multirun else contextlib.nullcontext():
+            _execute(cfg, Path(run_dir), job, multirun, on_claim, progress or tasks.Progress())
     finally:
         if tag is not None:
             log.removeFilter(tag)
@@ -127,7 +128,35 @@ class _JobTag(logging.Filter):
     def filter(self, record: logging.LogRecord) -> bool:
         record.msg = "\n".join(self.prefix + line for line in record.getMessage().splitlines() or [""])
         record.args = None
+        record.job_prefix = self.prefix
         return True
+
+
+class _Headlines(logging.Formatter):
+    """A sweep's console: a job's metrics table as its one-line headline (the table stays in its cli.log)."""
+
+    def __init__(self, inner: logging.Formatter | None):
+        super().__init__()
+        self.inner = inner or logging.Formatter("%(message)s")
+
+    def format(self, record: logging.LogRecord) -> str:
+        headline = getattr(record, "headline", None)
+        if headline is not None:
+            return f"{getattr(record, 'job_prefix', '')}{headline}"
+        return self.inner.format(record)
+
+
+@contextlib.contextmanager
+def _console_headlines() -> Iterator[None]:
+    consoles = [h for h in logging.getLogger().handlers if type(h) is logging.StreamHandler]
+    kept = [h.formatter for h in consoles]
+    for h in consoles:
+        h.setFormatter(_Headlines(h.formatter))
+    try:
+        yield
+    finally:
+        for h, f in zip(consoles, kept):
+            h.setFormatter(f)
 
 
 def _progress_bar(tracker: tasks.Progress):
@@ -138,7 +167,13 @@ def _progress_bar(tracker: tasks.Progress):
 
     bar = tqdm(total=None, delay=2.0, file=sys.stderr, unit=" periods", bar_format="{desc} | {n_fmt}{unit} | {elapsed} [{rate_fmt}]", leave=False)
 
+    phase = {"calibrating": False}
+
     def listen(t: float, stage: str) -> None:
+        calibrating = stage.startswith("calibration: ")
+        if phase["calibrating"] and not calibrating:
+            bar.reset()  # the episode's own periods from here: the calibration's are not its
+        phase["calibrating"] = calibrating
         bar.set_description_str(f"mvsim: {stage}, t = {t:.2f} s", refresh=False)
         bar.update(1)
 
@@ -334,8 +369,52 @@ def main() -> None:
     sys.exit(run_command(sys.argv[1:]))
 
 
+HELP = """mvsim: the vision-based micromanipulation simulator (Yu and Hao, Actuators 2023, 12(2), 78).
+
+    mvsim [group=option ...] [key=value ...]          one episode (task=episode), into outputs/DATE/TIME-ID/
+    mvsim -m experiment=NAME [key=v1,v2 ...]          a sweep, into outputs/multirun/...
+    mvsim --cfg job [overrides]                       the composed config, without running
+
+Config groups (group=option; the README's Configuration section has every key):
+{groups}
+
+Experiments (mvsim -m experiment=NAME):
+{experiments}
+
+Common keys: sample_hz (Hz), seed, reference_force (N), stop_after=STAGE, record.images=all|none|N,
+vbfm.calibration=auto|paper|PATH, hold.duration (s), overwrite=true, resume=true, max_jobs=N.
+Exit codes: 0 completed, 1 failed, 2 bad input, 130/143 interrupted. Hydra's own help: --hydra-help.
+"""
+
+
+def help_text() -> str:
+    """``mvsim --help``: the groups and their options (not the schemas they build on), the experiments, the keys."""
+    from importlib import resources
+
+    from mvsim.api import experiments
+
+    conf = resources.files("mvsim.conf")
+    groups = []
+
+    def walk(node, prefix: str) -> None:
+        for child in sorted(node.iterdir(), key=lambda c: c.name):
+            if child.is_dir() and not child.name.startswith(("_", ".")) and child.name not in ("hydra", "experiment"):
+                name = f"{prefix}{child.name}"
+                options = sorted(c.name[:-5] for c in child.iterdir() if c.name.endswith(".yaml"))
+                if options:
+                    groups.append(f"  {name}: {', '.join(options)}")
+                walk(child, name + "/")
+
+    walk(conf, "")
+    lines = [f"  {name:<22} {about[:90]}" for name, about in experiments().items()]
+    return HELP.format(groups="\n".join(groups), experiments="\n".join(lines))
+
+
 def run_command(argv: list[str]) -> int:
     """Run ``mvsim ARGV`` in this process; returns the exit code."""
+    if any(a in ("--help", "-h") for a in argv):
+        print(help_text(), end="")
+        return EXIT_OK
     # Let exceptions reach this function instead of Hydra's multi-line report.
     os.environ["HYDRA_FULL_ERROR"] = "1"
     watched = os.environ.get("MVSIM_PARENT_PID")

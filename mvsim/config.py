@@ -347,7 +347,9 @@ class SceneConfig:
     object: int = 160
     gripper: int = 20
     plunger: int = 90
-    outline_vertices: int = 360  # polygon vertices of the drawn object outline: 96 biased the measured length by -0.17 um, 360 by -0.01 um
+    # Polygon vertices of the drawn object outline: 96 biased the measured length by -0.17 um; 360 moved
+    # the contact the images show by 0.009 um and the 10 Hz VBFM error by 0.02 uN (benchmarks/convergence.py).
+    outline_vertices: int = 1440
 
 
 @dataclass
@@ -532,6 +534,7 @@ class Config:
     # What to do with a run directory that already holds a run (mvsim.rundir):
     overwrite: bool = False  # remove the old results first
     resume: bool = False  # keep a finished run with the same config, rerun anything else
+    max_jobs: int = 5000  # a multirun that expands to more jobs is refused before it starts (mvsim.guard)
 
 
 def register_configs() -> None:

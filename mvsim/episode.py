@@ -141,7 +141,7 @@ class Loop:
                 "error_v_px": -err[1] / res,
                 "jaw_gap": 2.0 * truth.pose.jaw_gap,
                 "object_length": truth.object_length,
-                # The force the jaws apply (pymunk's contact impulses): at the sample, and over the period before it.
+                # The force the jaws apply (the object's equilibrium): at the sample, and over the period before it.
                 "contact_force": truth.force,
                 "contact_force_left": truth.contact_force[0],
                 "contact_force_right": truth.contact_force[1],

@@ -19,6 +19,7 @@ from omegaconf import DictConfig, OmegaConf
 from mvsim.config import ConfigError
 
 CALLBACK = "mvsim.sweep.RunDirectories"
+SCHEMAS = ("schema", "mvsim_schema")  # the typed bases the config store holds under each group
 ALLOWED_TARGETS = frozenset({
     CALLBACK,
     "hydra._internal.core_plugins.basic_launcher.BasicLauncher",
@@ -31,6 +32,12 @@ ALLOWED_TARGETS = frozenset({
 })
 LOGGING_CLASS_PREFIXES = ("logging.", "colorlog.", "mvsim.")
 ALLOWED_ENV = frozenset({"OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS", "NUMEXPR_NUM_THREADS", "VECLIB_MAXIMUM_THREADS"})
+# A YAML file a user brings (--config-dir, --config-path, hydra.searchpath) is read only if it is
+# this small and has this few aliases: aliases of aliases expand exponentially ("billion laughs"),
+# and at most 32 of them expand to at most 3^10 nodes.
+MAX_YAML_BYTES = 1_000_000
+MAX_YAML_ALIASES = 32
+MAX_YAML_FILES = 2000
 # Hydra flags that print or inspect instead of running; nothing to check.
 _INFO_FLAGS = ("help", "hydra_help", "version", "cfg", "shell_completion", "info", "resolve")
 
@@ -63,10 +70,65 @@ def check_tree(cfg: DictConfig) -> None:
                 raise ConfigError(key, "logging factories ('()') are not allowed")
             if leaf == "class" and not (isinstance(value, str) and value.startswith(LOGGING_CLASS_PREFIXES)):
                 raise ConfigError(key, f"must be a logging class (got {value!r})")
+    _check_run_dirs(tree.get("hydra") or {})
     env = ((tree.get("hydra") or {}).get("job") or {}).get("env_set") or {}
     for name in env:
         if name not in ALLOWED_ENV:
             raise ConfigError(f"hydra.job.env_set.{name}", f"only thread counts may be set ({', '.join(sorted(ALLOWED_ENV))})")
+
+
+def check_yaml(text: str, where: str) -> None:
+    """Refuse YAML that would take more than a moment to load: too large, or too many aliases."""
+    import yaml
+
+    if len(text) > MAX_YAML_BYTES:
+        raise ConfigError(where, f"is {len(text)} bytes, more than a config needs ({MAX_YAML_BYTES})")
+    try:
+        aliases = sum(isinstance(t, yaml.AliasToken) for t in yaml.scan(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader)))
+    except yaml.YAMLError:
+        return  # not YAML: whoever loads it reports that, with its line
+    if aliases > MAX_YAML_ALIASES:
+        raise ConfigError(where, f"has {aliases} YAML aliases (at most {MAX_YAML_ALIASES}): aliases of aliases expand exponentially")
+
+
+def check_yaml_dirs(dirs: list[Path]) -> None:
+    """:func:`check_yaml` every YAML file below ``dirs`` (the user's config folders)."""
+    seen = 0
+    for base in dirs:
+        for path in sorted(Path(base).rglob("*.yaml")) if Path(base).is_dir() else []:
+            seen += 1
+            if seen > MAX_YAML_FILES:
+                raise ConfigError(str(base), f"holds more than {MAX_YAML_FILES} YAML files")
+            if path.is_file():
+                size = path.stat().st_size
+                if size > MAX_YAML_BYTES:
+                    raise ConfigError(str(path), f"is {size} bytes, more than a config needs ({MAX_YAML_BYTES})")
+                check_yaml(path.read_text(errors="replace"), str(path))
+
+
+def _user_dirs(args, fixed: list[str]) -> list[Path]:
+    """The config folders a command line brings: --config-dir, --config-path, hydra.searchpath's file:// entries."""
+    import re
+
+    dirs = [Path(d) for d in (args.config_dir, args.config_path) if d]
+    for o in fixed:
+        if o.lstrip("+").startswith("hydra.searchpath="):
+            dirs += [Path(m) for m in re.findall(r"file://([^,\]\s'\"]+)", o)]
+    return dirs
+
+
+def _check_run_dirs(hydra: dict) -> None:
+    """A run's directory must be one (not the current directory), and what goes below it must stay there."""
+    for key in ("run", "sweep"):
+        where = (hydra.get(key) or {}).get("dir")
+        if where is not None and not str(where).strip():
+            raise ConfigError(f"hydra.{key}.dir", "must name a directory (empty would write the run into the current one)")
+    for key, value in (("hydra.output_subdir", hydra.get("output_subdir")), ("hydra.sweep.subdir", (hydra.get("sweep") or {}).get("subdir"))):
+        if value is None or "${" in str(value):
+            continue
+        parts = Path(str(value)).parts
+        if Path(str(value)).is_absolute() or ".." in parts or not str(value).strip():
+            raise ConfigError(key, f"must be a relative path below the run's directory, without '..' (got {value!r})")
 
 
 def check_command(argv: list[str]) -> None:
@@ -96,10 +158,14 @@ def check_command(argv: list[str]) -> None:
     sweeps = [o for o in parsed if o.is_sweep_override()]
     for o in parsed:
         key = o.get_key_element().lstrip("+~")
+        chosen = list(o.sweep_string_iterator()) if o.is_sweep_override() and sweep_length(o) <= 1000 else [str(o.value())] if o.value() is not None else []
+        if "." not in key and any(str(v).strip() in SCHEMAS for v in chosen):
+            raise ConfigError(key, "the schema is what a group's options build on, not an option (choose one of the group's files)")
         if key.startswith("hydra.callbacks") or key.endswith("_target_") or key.startswith("hydra.job.env_set"):
             # Checked on the composed tree below; a sweep over them is refused outright.
             if o.is_sweep_override():
                 raise ConfigError(key, "cannot be swept")
+    check_yaml_dirs(_user_dirs(args, fixed))
     if args.config_dir:
         fixed.append(f"hydra.searchpath=[file://{Path(args.config_dir).resolve()}]")
     name = args.config_name or "config"
@@ -115,6 +181,7 @@ def check_command(argv: list[str]) -> None:
         # The sweeper's own parameters (experiment files set them) and the command line's sweeps:
         # every option of a config group that a job will compose.
         params = OmegaConf.select(cfg, "hydra.sweeper.params") or {}
+        _check_sweep_size(params, sweeps, int(OmegaConf.select(cfg, "max_jobs") or 0))
         choices = [(k, [v.strip() for v in str(vals).split(",")]) for k, vals in params.items()]
         choices += [(o.get_key_element().lstrip("+~"), list(o.sweep_string_iterator())) for o in sweeps]
         for key, values in choices:
@@ -122,6 +189,31 @@ def check_command(argv: list[str]) -> None:
                 continue
             for value in values:
                 _check_file(repository, f"{key}/{value}", depth=0)
+
+
+def sweep_length(override) -> int:
+    """How many values a sweep override takes, without listing a range (range(0, 1e12) would not end)."""
+    import math
+
+    from hydra.core.override_parser.types import RangeSweep
+
+    value = override.value()
+    if isinstance(value, RangeSweep):
+        start, stop, step = float(value.start), float(value.stop), float(value.step or 1)
+        return max(0, math.ceil((stop - start) / step)) if step else 0
+    return sum(1 for _ in override.sweep_string_iterator())
+
+
+def _check_sweep_size(params: dict, sweeps: list, limit: int) -> None:
+    """The jobs a multirun expands to (the experiment's sweep, the command line's replacing its keys) within ``max_jobs``."""
+    sizes = {str(k): len(str(v).split(",")) for k, v in params.items()}
+    for o in sweeps:
+        sizes[o.get_key_element().lstrip("+~")] = sweep_length(o)
+    jobs = 1
+    for n in sizes.values():
+        jobs *= max(n, 1)
+    if limit and jobs > limit:
+        raise ConfigError("max_jobs", f"the sweep expands to {jobs:g} jobs, more than max_jobs={limit} (set max_jobs=N to allow more)")
 
 
 def _repository(config_path: str | None, cfg: DictConfig):

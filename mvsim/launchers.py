@@ -72,6 +72,9 @@ class SlurmConf(SlurmQueueConf):
 
     _target_: str = f"{PLUGIN_MODULE}.SlurmLauncher"
     lost_after: float = 600.0
+    # A sweep stopped (Ctrl-C, SIGTERM) cancels the jobs it submitted (scancel); true: they go on,
+    # and the sweep says which are still queued or running and how to cancel them.
+    keep_jobs: bool = False
 
 
 def register_configs() -> None:
@@ -392,11 +395,69 @@ class LocalLauncher(_CollectingLauncher):
                     job.cancel(check=False)
 
 
+class _SaidOnce(logging.Filter):
+    """submitit warns at every status query that SLURM's accounting (sacct) failed: once is enough."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.said = False
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        if "Bypassing sacct error" not in record.getMessage():
+            return True
+        if self.said:
+            return False
+        self.said = True
+        record.msg, record.args = record.getMessage() + " (said once for the sweep: without accounting, states come from squeue)", ()
+        return True
+
+
 class SlurmLauncher(_CollectingLauncher):
     """``hydra/launcher=submitit_slurm``: a SLURM job array, every job collected.
 
-    Jobs go on when the sweep process is stopped, as with the plugin (``scancel`` them).
+    A sweep stopped by a signal cancels the jobs it submitted (``scancel``
+    through submitit) and says so; with ``keep_jobs=true`` they go on and the
+    sweep names them and the command that cancels them.
     """
 
     _EXECUTOR = "slurm"
     LOST_AFTER = 600.0
+
+    def __init__(self, lost_after: float | None = None, keep_jobs: bool = False, **params: Any) -> None:
+        self.keep_jobs = bool(keep_jobs)
+        super().__init__(lost_after=lost_after, **params)
+
+    def launch(self, job_overrides: Sequence[Sequence[str]], initial_job_idx: int) -> Sequence[JobReturn]:
+        once = _SaidOnce()
+        submitit_log = logging.getLogger("submitit")
+        submitit_log.addFilter(once)
+        try:
+            return super().launch(job_overrides, initial_job_idx)
+        finally:
+            submitit_log.removeFilter(once)
+
+    def _abandon(self, jobs: Sequence[Any]) -> None:
+        def unfinished(job: Any) -> bool:
+            try:
+                return not job.done()
+            except Exception:  # noqa: BLE001 - a job whose state cannot be read may still be there
+                return True
+
+        left = [j for j in jobs if unfinished(j)]
+        ids = [str(getattr(j, "job_id", "?")) for j in left]
+        if not left:
+            return
+        if self.keep_jobs:
+            print(f"mvsim: {len(left)} SLURM jobs go on (keep_jobs=true): {' '.join(ids)}; cancel them with: scancel {' '.join(ids)}", file=sys.stderr, flush=True)
+            return
+        cancelled, failed = [], []
+        for job, job_id in zip(left, ids):
+            try:
+                job.cancel(check=True)
+                cancelled.append(job_id)
+            except Exception as exc:  # noqa: BLE001 - said, with what to do
+                failed.append(f"{job_id} ({_last_line(str(exc)) or type(exc).__name__})")
+        if cancelled:
+            print(f"mvsim: cancelled {len(cancelled)} SLURM jobs of the sweep: {' '.join(cancelled)}", file=sys.stderr, flush=True)
+        if failed:
+            print(f"mvsim: could not cancel {', '.join(failed)}: scancel them", file=sys.stderr, flush=True)

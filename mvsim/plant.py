@@ -156,7 +156,7 @@ class Plant:
         self._radius = obj.diameter / 2.0 / LENGTH
         self._centre = (obj.position[0] / LENGTH, obj.position[1] / LENGTH)
         self._friction = obj.substrate_friction / FORCE
-        self._law = ContactLaw.of(obj, LENGTH, TIME).step(self._dt)
+        self._law = ContactLaw.of(obj, STIFFNESS, TIME).step(self._dt)
         self._range = obj.adhesion.range / LENGTH
         spread = rng.uniform(-obj.adhesion.variation, obj.adhesion.variation, size=2)
         # N, each tip's pull-off on its face and on an edge (the plunger does not adhere: issue #22's model).
@@ -223,6 +223,7 @@ class Plant:
                     settle(c, law, _FAR, c.normal, rng)
                     if abs(c.u) < REST and abs(c.q) < REST * K:
                         c.u = c.q = 0.0
+                        c.touching = False
         if dx or dy:
             cx, cy = self._centre
             self._centre = (cx + dx, cy + dy)
@@ -290,7 +291,9 @@ class Plant:
             reach = (math.hypot(vx, vy) + w * lever + v_axis) * T + _REACH_MARGIN
             if _distance_outside(cx, cy, world) - self._radius <= reach or self._contacts[name].bonded:
                 near.append(name)
-        return tuple(near)
+        # A part that touches can push the object, at its own speed, into the reach of another: once
+        # one is near, every part is solved (the cost is the contact periods' only).
+        return _PARTS if near else ()
 
     def _limited(self, velocity: list[float], gap: float, pos: float) -> tuple[float, ...]:
         """Axis velocities in internal units, a jaw stopping on the axis and fully open, the plunger at its ends."""

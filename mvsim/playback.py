@@ -280,7 +280,7 @@ def main(argv: list[str] | None = None) -> int:
     group.add_argument("--frame", type=int, help="write frame N (0-based) as PNG")
     group.add_argument("--video", type=Path, nargs="?", const=Path(""), metavar="FILE",
                        help="write the recording as a video: .mp4 (H.264), .webm (VP9) or .gif (default RUN_DIR/playback.mp4)")
-    parser.add_argument("--out", type=Path, help="PNG path for --frame (default RUN_DIR/frame_N.png)")
+    parser.add_argument("--out", type=Path, help="PNG path for --frame (default RUN_DIR/frame_N.png, frame_N_overlay.png with --overlay)")
     parser.add_argument("--speed", type=float, default=1.0, help="playback speed for --video (x real time)")
     parser.add_argument("--overlay", action="store_true", help="draw what the vision measured on each frame")
     args = parser.parse_args(argv)
@@ -297,7 +297,9 @@ def main(argv: list[str] | None = None) -> int:
             parser.error(f"--video {video}: the format must be one of {', '.join(VIDEO_FORMATS)}")
     try:
         if args.frame is not None:
-            out = write_frame(args.run_dir, args.frame, args.out or args.run_dir / f"frame_{args.frame}.png", args.overlay)
+            # With the overlay a frame of its own name: the plain frame is not overwritten.
+            default = args.run_dir / f"frame_{args.frame}{'_overlay' if args.overlay else ''}.png"
+            out = write_frame(args.run_dir, args.frame, args.out or default, args.overlay)
             print(f"wrote {out}")
         else:
             n = write_video(args.run_dir, video, args.speed, args.overlay)

@@ -36,6 +36,7 @@ from mcap.exceptions import McapError
 from mcap.records import Channel, Footer, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
+from zstandard import ZstdError
 
 from mvsim.fields import state_schema
 from mvsim.interrupt import critical
@@ -266,7 +267,8 @@ def to_frame(records: list[dict[str, Any]]) -> pd.DataFrame:
 
 
 # Errors of a truncated or corrupt MCAP file; reading stops there and keeps what came before.
-READ_ERRORS = (McapError, struct.error, ValueError, EOFError, RuntimeError, KeyError, IndexError, MemoryError)
+# What a damaged file raises in the readers: mcap's own errors, a chunk that does not decompress (zstd, lz4), bad bytes.
+READ_ERRORS = (McapError, ZstdError, struct.error, ValueError, EOFError, RuntimeError, KeyError, IndexError, MemoryError)
 
 
 @dataclass

@@ -32,6 +32,7 @@ from mvsim.runs import PLAN
 
 EXPERIMENTS = ["gripper_position", "camera_control", "camera_original", "jaw_position", "force_control", "calibration", "stability", "showcase", "original_generation", "stability_microscope", "materials", "realistic_controllers", "robustness"]
 STOP_WAIT = 10.0  # s a sweep gets to stop after SIGTERM before it is killed
+STUDIES = ("materials", "realistic_controllers", "robustness")  # beyond the paper's own experiments
 
 
 def experiment_size(name: str) -> int:
@@ -158,9 +159,19 @@ def _reproduce(args) -> int:
                 print(f"  {name}: mvsim exited {rc}; see {runs_dir / (name + '.log')}", flush=True)
     finally:
         progress.close()
-    print(f"  runs done {done}/{total}  elapsed {time.perf_counter() - t0:.0f} s", flush=True)
+    runs_wall = time.perf_counter() - t0
+    print(f"  runs done {done}/{total}  elapsed {runs_wall:.0f} s", flush=True)
     summary = reporting.build([runs_dir], args.out)
     wall = time.perf_counter() - t0
+    # What the README's set-up states (python -m mvsim.reporting.readme), as this reproduction measured it.
+    children = os.times()
+    write_json_atomic(args.out / "reproduce.json", {
+        "experiments": names, "runs": total, "jobs": args.jobs, "cores": os.cpu_count(), "fresh": args.fresh,
+        "runs_wall_s": runs_wall, "report_wall_s": wall - runs_wall, "wall_s": wall,
+        "cpu_s": children.user + children.system + children.children_user + children.children_system,
+        "pages": summary.get("pages"), "figures": summary.get("figures"),
+        "paper_runs": sum(sizes[n] for n in names if n not in STUDIES),
+    })
     size = sum(p.stat().st_size for p in args.out.rglob("*") if p.is_file())
     print(f"report: {args.out / 'index.html'} and {args.out / 'report.pdf'} ({summary['runs']} runs, {summary['failed']} failed or incomplete)")
     print(f"wall time {wall:.0f} s, outputs {size / 1e6:.1f} MB")

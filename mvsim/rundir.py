@@ -33,8 +33,8 @@ RESULT_FILES = (
     STATUS_FILE, "metrics.json", "error.txt", "traceback.txt", "state.mcap", "images.mcap", "state.mcap.part",
     "images.mcap.part", "calibration.json", "calibration.png", "preview.png",
 )
-# Config keys that say how to treat the directory, not what to run: left out of the digest.
-DIRECTORY_KEYS = ("overwrite", "resume")
+# Config keys that say how to treat the directory or the sweep, not what to run: left out of the digest.
+DIRECTORY_KEYS = ("overwrite", "resume", "max_jobs")
 
 
 class Status(str, enum.Enum):

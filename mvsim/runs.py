@@ -198,7 +198,9 @@ def _load_config(run_dir: Path) -> tuple[dict | None, DictConfig | None, str | N
     if not isinstance(data, dict):
         return None, None, "broken .hydra/config.yaml (not a mapping)"
     schema = _schema()
-    missing = [k for k in schema if k not in data and k not in rundir.DIRECTORY_KEYS]
+    # Every section must be there (a truncated file lacks some); a top-level value added since the run
+    # was written takes its default.
+    missing = [k for k in schema if k not in data and k not in rundir.DIRECTORY_KEYS and isinstance(schema._get_node(k), DictConfig)]
     if missing:
         return None, None, f"broken .hydra/config.yaml (no {', '.join(missing[:3])}{' ...' if len(missing) > 3 else ''})"
     plain = _plain_merge(data)
@@ -214,9 +216,28 @@ def _load_config(run_dir: Path) -> tuple[dict | None, DictConfig | None, str | N
         return None, None, f"broken .hydra/config.yaml ({getattr(exc, 'full_key', None) or type(exc).__name__}: cannot be resolved)"
 
 
+MAX_METRICS = 10_000  # values in a metrics.json: a run writes a few hundred; more is not a run's file
+
+
+def _count_values(node: Any, limit: int) -> int:
+    """Leaves of a JSON tree, counted up to ``limit`` (then it stops)."""
+    count, todo = 0, [node]
+    while todo and count <= limit:
+        item = todo.pop()
+        if isinstance(item, dict):
+            todo.extend(item.values())
+        elif isinstance(item, list):
+            todo.extend(item)
+        else:
+            count += 1
+    return count
+
+
 def _metrics_problem(metrics: Any) -> str | None:
     if not isinstance(metrics, dict):
         return f"broken metrics.json (a {type(metrics).__name__}, not an object)"
+    if _count_values(metrics, MAX_METRICS) > MAX_METRICS:
+        return f"broken metrics.json (more than {MAX_METRICS} values: not what a run writes)"
     if "completed" in metrics and not isinstance(metrics["completed"], bool):
         return "broken metrics.json (completed is not true/false)"
     for name in SECTIONS:
@@ -244,6 +265,26 @@ def _partial_state(run_dir: Path) -> tuple[float | None, str]:
     return t, f"{where} in {path.name}"
 
 
+def _state_damage(run_dir: Path, t_reached: float | None) -> str | None:
+    """What is wrong with a finished run's ``state.mcap``, or None: it must read whole to the last period."""
+    path = Path(run_dir) / "state.mcap"
+    if not path.exists() and t_reached is None:
+        return None  # a task that records no state (preview, stability)
+    if not path.is_file():
+        return "damaged: no state.mcap" if not path.exists() else "damaged: state.mcap is not a file"
+    df, scan = scan_state(path)
+    if scan.problem is not None:
+        return f"damaged: {scan.problem}"
+    if "t" not in df or not len(df):
+        return "damaged: state.mcap holds no period"
+    if "stage" not in df:
+        return "damaged: state.mcap's periods have no stage"
+    last = float(df["t"].iloc[-1])
+    if t_reached is not None and last < float(t_reached) - 1e-9:
+        return f"damaged: state.mcap ends at t = {last:.3f} s, the run reached {float(t_reached):.3f} s"
+    return None
+
+
 def inspect(run_dir: Path) -> RunInfo:
     """What ``run_dir`` holds; never raises for a broken or partial run."""
     run_dir = Path(run_dir)
@@ -269,6 +310,15 @@ def inspect(run_dir: Path) -> RunInfo:
         info.status = "incomplete"
         info.reason = f"{'still running' if alive else 'stopped without finishing (killed?)'}; {where}"
         return info
+    if status is None and (run_dir / rundir.STATUS_FILE).exists():
+        # A status.json there but unreadable (empty: a full disk; garbage): its run cannot be judged whole.
+        info.status, info.reason = "damaged", read_json(run_dir / rundir.STATUS_FILE)[1] or "broken status.json"
+        return info
+    if state == rundir.Status.failed.value:
+        info.status, info.reason = "failed", status.get("reason") or "status.json says failed"
+        info.metrics, _ = read_json(run_dir / "metrics.json")
+        info.metrics = info.metrics if isinstance(info.metrics, dict) and _metrics_problem(info.metrics) is None else None
+        return info
     metrics, problem = read_json(run_dir / "metrics.json")
     if problem is not None and problem.startswith("no "):
         info.t_reached, where = _partial_state(run_dir)
@@ -281,6 +331,10 @@ def inspect(run_dir: Path) -> RunInfo:
     info.metrics = metrics
     if status is not None and status.get("t_reached_s") is not None:
         info.t_reached = status["t_reached_s"]
+    damage = _state_damage(run_dir, info.t_reached)
+    if damage is not None:
+        info.status, info.reason = "damaged", damage
+        return info
     if metrics.get("completed") is False:
         info.status = "failed"
         info.reason = f"failed in {metrics.get('failed_stage')}: {metrics.get('failure')}"

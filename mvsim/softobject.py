@@ -38,6 +38,7 @@ from mvsim.config import AdhesionConfig, ObjectConfig
 
 _NEWTON_STEPS = 30  # the 2D solve converges in a few; a bound, not a tolerance knob
 _TOLERANCE = 1e-12  # internal force (uN): the 2D solve's residual, round-off level against uN forces
+_ACCEPT = 1e-9  # relative residual that accepts Newton's answer; beyond it the exact active-set solve decides
 REST = 1e-9  # internal length (um): an indentation below this, with no force, has recovered
 
 
@@ -76,18 +77,18 @@ class ContactLaw:
     arm_time: float  # tau, ms (0: no arm)
 
     @classmethod
-    def of(cls, obj: ObjectConfig, length: float, time: float) -> "ContactLaw":
-        """From the config (SI), converted with the plant's ``length`` and ``time`` units (m, s)."""
-        k = 2.0 * obj.stiffness  # N/m, two in series give object.stiffness
+    def of(cls, obj: ObjectConfig, stiffness_unit: float, time: float) -> "ContactLaw":
+        """From the config (SI), in the plant's units: ``stiffness_unit`` N/m and ``time`` s."""
+        k = 2.0 * obj.stiffness / stiffness_unit  # two in series give object.stiffness
         v = obj.viscoelastic
         arm = v.stiffness > 0.0 and v.relaxation_time > 0.0
-        return cls(k, k * obj.relaxation_time / time, 2.0 * v.stiffness if arm else 0.0, v.relaxation_time / time if arm else 0.0)
+        return cls(k, k * obj.relaxation_time / time, 2.0 * v.stiffness / stiffness_unit if arm else 0.0, v.relaxation_time / time if arm else 0.0)
 
     def step(self, h: float) -> "StepLaw":
         """The law over a step of ``h`` (ms) for an indentation linear in time."""
         if self.arm_time > 0.0:
             decay = math.exp(-h / self.arm_time)
-            gain = self.arm_stiffness * self.arm_time / h * (1.0 - decay)
+            gain = self.arm_stiffness * self.arm_time / h * -math.expm1(-h / self.arm_time)  # 1 - decay, without cancellation
         else:
             decay, gain = 0.0, 0.0
         rate = self.damping / h
@@ -170,7 +171,52 @@ class Equilibrium:
         norm = math.hypot(fx, fy)
         if norm <= self.friction:
             return 0.0, 0.0
-        dx, dy = self._along(fx / norm, fy / norm)
+        dx, dy = self._newton(fx / norm, fy / norm, norm)
+        if self.residual(dx, dy) <= _ACCEPT * max(1.0, norm):
+            return dx, dy
+        # Newton stalled across a contact's knee (little curvature but the friction's across the net
+        # force): solve each set of contacts on their linear law exactly and keep the consistent one.
+        return self._active_sets(norm)
+
+    def residual(self, dx: float, dy: float) -> float:
+        """|net contact force - the friction opposing the motion| at (dx, dy), uN (0 at the solution)."""
+        fx, fy, *_ = self.force(dx, dy)
+        r = math.hypot(dx, dy)
+        if r == 0.0:
+            return max(0.0, math.hypot(fx, fy) - self.friction)
+        return math.hypot(fx - self.friction * dx / r, fy - self.friction * dy / r)
+
+    def _active_sets(self, norm: float) -> tuple[float, float]:
+        """The exact solution: for each set S of contacts on their linear law (the others on their
+        plateau), (M_S + lambda I) d = b_S with lambda |d| = friction, a monotone root in lambda."""
+        best, best_res = (0.0, 0.0), math.inf
+        n = len(self.terms)
+        for mask in range(1 << n):
+            mxx = mxy = myy = bx = by = 0.0
+            for i, (p0, nx, ny, K, A, H) in enumerate(self.terms):
+                if mask >> i & 1:
+                    f0 = K * p0 + A
+                    mxx += K * nx * nx
+                    mxy += K * nx * ny
+                    myy += K * ny * ny
+                else:
+                    f0 = -H
+                bx += f0 * nx
+                by += f0 * ny
+            d = _friction_root(mxx, mxy, myy, bx, by, self.friction, norm)
+            if d is None:
+                continue
+            res = self.residual(*d)
+            if res < best_res:
+                best, best_res = d, res
+        return best
+
+    def _newton(self, ux: float, uy: float, norm: float) -> tuple[float, float]:
+        """The exact minimiser along the net force, then Newton across it."""
+        dx, dy = self._along(ux, uy)
+        return self._refine(dx, dy, norm)
+
+    def _refine(self, dx: float, dy: float, norm: float) -> tuple[float, float]:
         for _ in range(_NEWTON_STEPS):
             fx, fy, hxx, hxy, hyy = self.force(dx, dy)
             r = math.hypot(dx, dy)
@@ -195,6 +241,7 @@ class Equilibrium:
                 break
             dx, dy = dx + t * stepx, dy + t * stepy
         return dx, dy
+
 
     def _along(self, ux: float, uy: float) -> tuple[float, float]:
         """The exact minimiser along the direction (ux, uy) of the net force: a piecewise-linear root."""
@@ -224,6 +271,42 @@ class Equilibrium:
     def _slope(self, dx: float, dy: float, ux: float, uy: float) -> float:
         fx, fy, *_ = self.force(dx, dy)
         return self.friction - (fx * ux + fy * uy)
+
+
+def _friction_root(mxx: float, mxy: float, myy: float, bx: float, by: float, friction: float, norm: float) -> tuple[float, float] | None:
+    """d with (M + lambda I) d = b and lambda |d| = friction (lambda > 0), or None where there is none;
+    lambda |d(lambda)| rises monotonically from its limit at 0 to |b|."""
+    def d_of(lam: float) -> tuple[float, float]:
+        axx, ayy = mxx + lam, myy + lam
+        det = axx * ayy - mxy * mxy
+        return (ayy * bx - mxy * by) / det, (axx * by - mxy * bx) / det
+
+    def phi(lam: float) -> float:
+        x, y = d_of(lam)
+        return lam * math.hypot(x, y) - friction
+
+    if math.hypot(bx, by) <= friction:
+        return None
+    if friction == 0.0:
+        det = mxx * myy - mxy * mxy
+        return d_of(0.0) if det > 1e-12 * max(1.0, (mxx + myy) ** 2) else None
+    lo = 1e-12 * max(mxx + myy, friction, 1.0)
+    if phi(lo) >= 0.0:
+        return None  # a direction no contact of this set resists is pushed harder than friction: no equilibrium here
+    hi = 4.0 * lo
+    while phi(hi) < 0.0:
+        lo, hi = hi, hi * 4.0
+        if hi > 1e30:
+            return None
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if phi(mid) < 0.0:
+            lo = mid
+        else:
+            hi = mid
+        if hi - lo <= 1e-15 * hi:
+            break
+    return d_of(0.5 * (lo + hi))
 
 
 def displacement(terms: list[tuple[float, float, float, float, float, float]], friction: float) -> tuple[float, float]:
@@ -256,7 +339,7 @@ def settle(contact: Contact, law: StepLaw, p: float, normal: tuple[float, float]
     if f >= -H:
         u1, contact.touching, contact.separation = p, True, 0.0
     else:
-        f = -H
+        f = -H if H else 0.0  # not -0.0: a free surface carries no force
         u1 = (-H - A) / law.K
         contact.touching = False
         contact.separation = u1 - p if contact.bonded else 0.0

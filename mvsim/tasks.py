@@ -156,6 +156,7 @@ def episode_calibration(cfg: Config, out_dir: Path, progress: Progress | None = 
     if spec == "paper":
         return vbfm.PAPER
     if spec == "auto":
+        log.info("calibrating first (vbfm.calibration=auto): a squeeze of a fresh plant fits the line of Eq. 6")
         if progress is None:
             cal, _, _ = calibrate(cfg, auto=True)
         else:
@@ -217,6 +218,23 @@ def format_summary(m: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def headline(m: dict[str, Any]) -> str:
+    """An episode's metrics in one line: what a sweep prints per job (the run's own table is in cli.log)."""
+    if not m.get("completed"):
+        return f"failed in {m.get('failed_stage')}: {m.get('failure')}"
+    fc, rel = m.get("force_control") or {}, m.get("release") or {}
+    parts = ["completed"]
+    if fc:
+        def g(key: str, unit: str) -> str:
+            v = fc.get(key)
+            return "-" if v is None else f"{v:.3g} {unit}"
+
+        parts.append(f"VBFM error {g('max_force_error_uN', 'uN')}, settling {g('settling_time_s', 's')}, SSE {g('steady_state_error_pct', '%')}")
+    if rel:
+        parts.append(f"released: {'yes' if rel.get('detached') else 'no'}")
+    return "; ".join(parts)
+
+
 def run_episode(cfg: Config, out_dir: Path, progress: Progress) -> dict:
     """``task=episode``: state.mcap, images.mcap and metrics.json in the run dir."""
     try:
@@ -225,7 +243,7 @@ def run_episode(cfg: Config, out_dir: Path, progress: Progress) -> dict:
         m = {"completed": False, "failed_stage": "calibration", "failure": str(exc), "stages": {}}
         m.update({k: None for k in ("gripper_position", "camera_control", "jaw_position", "force_control", "hold", "release")})
         write_json_atomic(out_dir / "metrics.json", m)
-        log.info(format_summary(m))
+        log.info(format_summary(m), extra={"headline": headline(m)})
         return m
     with Recorder(out_dir, image_policy(cfg.record.images)) as recorder:
         loop = Loop(cfg, cal, recorder, progress)
@@ -233,7 +251,7 @@ def run_episode(cfg: Config, out_dir: Path, progress: Progress) -> dict:
         m = episode_metrics(cfg, loop, completed, failed, reason, cal)
         recorder.close({"config": {"yaml": OmegaConf.to_yaml(OmegaConf.structured(cfg))}, "metrics": {"json": json.dumps(m)}})
     write_json_atomic(out_dir / "metrics.json", m)
-    log.info(format_summary(m))
+    log.info(format_summary(m), extra={"headline": headline(m)})
     return m
 
 

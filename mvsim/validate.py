@@ -74,7 +74,7 @@ MAX_SHIFT_PX = 1000.0
 MAX_FILTER_SIZE = 31  # px, median filter aperture
 MAX_DECIMATION = 16
 MAX_CONTACT_CLEARANCE_PX = 5.0  # px of background left between a jaw face and the object
-MAX_OUTLINE_VERTICES = 4096
+MAX_OUTLINE_VERTICES = 16384
 MAX_STIFFNESS = 1e4  # N/m
 MIN_DENSITY, MAX_DENSITY = 1.0, 3e4  # kg/m^3: a foam to the densest metals
 MAX_FORCE = 1.0  # N (reference force, substrate friction)
@@ -93,6 +93,7 @@ MAX_SETTLE_BAND_PX = 100.0  # px
 MAX_LENGTH_MEASUREMENTS = 1000
 MAX_REPEATS = 10_000  # stability.repeats
 MAX_SEED = 2**63 - 1
+MAX_SWEEP_JOBS = 10**7  # max_jobs: a multirun's jobs are composed one by one before the first runs
 # -- limits of a run's work, from its longest possible stages ------------------------------------
 MAX_PERIODS = 2e5  # control periods: each renders, measures and keeps a state record in memory
 MAX_PHYSICS_STEPS = 5e7  # physics steps, ~25 us each in contact here: ~20 min
@@ -407,6 +408,8 @@ def _task_keys(cfg: Config) -> None:
         raise ConfigError("seed", f"must be >= 0 and <= 2**63 - 1 (got {cfg.seed})")
     _positive("reference_force", cfg.reference_force, MAX_FORCE, "N")
     _bounded("physics.max_step", cfg.physics.max_step, MIN_PHYSICS_STEP, MAX_PHYSICS_STEP, "s")
+    if not 1 <= cfg.max_jobs <= MAX_SWEEP_JOBS:
+        raise ConfigError("max_jobs", f"must be >= 1 and <= {MAX_SWEEP_JOBS:g} (got {cfg.max_jobs})")
     try:
         every = image_policy(cfg.record.images)
     except ValueError:
@@ -699,15 +702,16 @@ def _integration(cfg: Config) -> None:
     m = mass(obj)
     k = 4.0 * (obj.stiffness + obj.viscoelastic.stiffness)  # N/m
     c = 4.0 * obj.stiffness * obj.relaxation_time  # N s/m
-    # Overdamped, its inertial pole acts over m / c (the slow pole is the retardation, which the model
-    # keeps); underdamped, it rings at sqrt(k / m).
+    # Overdamped, its fast (inertial) pole acts over 2m / (c + sqrt(c^2 - 4mk)), m / c when heavily
+    # damped (the slow pole is the retardation, which the model keeps); underdamped, it rings at sqrt(k / m).
     overdamped = c * c >= 4.0 * m * k
-    mode = m / c if overdamped else math.sqrt(m / k)
-    times = {"the control period": 1.0 / cfg.sample_hz, "object.relaxation_time": obj.relaxation_time}
+    mode = 2.0 * m / (c + math.sqrt(c * c - 4.0 * m * k)) if overdamped else math.sqrt(m / k)
+    times = {"the control period": 1.0 / cfg.sample_hz, "object.relaxation_time": obj.relaxation_time,
+             "object.viscoelastic.relaxation_time": obj.viscoelastic.relaxation_time if obj.viscoelastic.stiffness > 0 else 0.0}
     times.update({f"gripper.{a}.time_constant": getattr(grip, a).time_constant for a in ("stage", "jaws", "plunger")})
     name, shortest = min(((n, t) for n, t in times.items() if t > 0.0), key=lambda nt: nt[1])
     if mode > MAX_INERTIAL_SHARE * shortest:
-        how = "its inertial pole (m / c) acts over" if overdamped else "it rings (sqrt(m / 4k)) over"
+        how = "its inertial pole acts over" if overdamped else "it rings (sqrt(m / 4k)) over"
         raise ConfigError("object.density", f"the object's mass ({m:.3g} kg from object.density and object.diameter): {how} {mode:.3g} s, "
                           f"more than {MAX_INERTIAL_SHARE:g} of {name} ({shortest:.3g} s): the massless model would drop it")
 

@@ -758,7 +758,11 @@ class Vision:
             roi = frame[b.v0:b.v1, b.u0:b.u1]
             core = (roi < self.p.jaw_threshold).astype(np.uint8)
             jaw = cv2.dilate(core, np.ones((2 * ring + 3, 2 * ring + 3), np.uint8))
-            obj = (roi >= self.p.plunger_threshold) & (roi < self.p.object_threshold)
+            # Object-grey as a region, not as single pixels: sensor noise dips a background pixel below the
+            # object's threshold now and then (10 grey levels of it: some per cent of them), an object never
+            # covers just one. A 3 x 3 opening keeps every region of 3 px across and drops the speckles.
+            obj = ((roi >= self.p.plunger_threshold) & (roi < self.p.object_threshold)).astype(np.uint8)
+            obj = cv2.morphologyEx(obj, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8)) > 0
             rim = cv2.dilate(core, np.ones((2 * ring + 1, 2 * ring + 1), np.uint8))
             if np.count_nonzero(obj & (jaw > 0) & (rim == 0)) > 3:
                 return True

@@ -10,6 +10,7 @@ import base64
 import json
 import os
 import shutil
+import signal
 import socket
 import subprocess
 import sys
@@ -235,6 +236,8 @@ def test_cancel_stops_a_run_and_it_says_interrupted(page, app):
     run_dir = Path(page.locator(_id("run-dir")).inner_text().removeprefix("run directory: ").strip())
     assert mvsim.load(run_dir).status == "interrupted"
     assert page.locator(_id("lamp-gripper_position")).get_attribute("data-state") == "passed"
+    assert page.locator(_id("lamp-force_control")).get_attribute("data-state") == "passed"
+    assert page.locator(_id("lamp-hold")).get_attribute("data-state") == "interrupted"  # cancelled there: not passed
     assert page.locator(_id("lamp-release")).get_attribute("data-state") == "idle"
 
 
@@ -325,6 +328,41 @@ def test_the_sweeps_page_lists_the_experiments(page, app):
     assert shown == list(mvsim.experiments())
 
 
+@pytest.mark.parametrize("extra,said", [
+    ("hydra.sweep.subdir=../../..", "Hydra's own settings"),
+    ("hydra.job_logging.handlers.file.filename=/tmp/mvsim-hostile.log", "Hydra's own settings"),
+    ("object.adhesion.work=0", "not a parameter the app shows"),
+    ("vbfm.calibration=/etc/hostname", "must be below"),
+])
+def test_the_sweeps_page_refuses_what_it_does_not_show_at_the_field(page, app, extra, said):
+    before = set((app.root / "outputs").rglob("*")) if (app.root / "outputs").exists() else set()
+    page.goto(app.url + "/sweeps")
+    page.locator(f'{_id("experiments")} tr:has(td:text-is("calibration")) .q-checkbox').click()
+    page.locator(_id("sweep-extra")).fill(extra)
+    page.locator(_id("sweep-run")).click()
+    page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('not started')", arg=_id("sweep-status"))
+    assert said in page.locator(_id("sweep-status")).inner_text()
+    # ... said at the field too, and nothing written.
+    page.get_by_text(said).first.wait_for()
+    after = set((app.root / "outputs").rglob("*")) if (app.root / "outputs").exists() else set()
+    assert after == before and not Path("/tmp/mvsim-hostile.log").exists()
+
+
+def test_a_scene_is_saved_only_below_the_configs_folder(page, app, tmp_path):
+    page.goto(app.url + "/preview")
+    _text_is(page, "res-pos-after", "1.12 um")
+    outside = tmp_path / "elsewhere"
+    page.locator(_id("save-dir")).fill(str(outside))
+    page.locator(_id("save-name")).fill("escaped")
+    page.locator(_id("save")).click()
+    page.get_by_text("not saved: the directory must be below").wait_for()
+    assert not outside.exists()
+    page.locator(_id("save-dir")).fill("../../escaped")
+    page.locator(_id("save")).click()
+    page.get_by_text("not saved: the directory must be below").wait_for()
+    assert not (app.root / "escaped").exists() and not (app.root.parent / "escaped").exists()
+
+
 @pytest.mark.slow
 def test_a_sweep_from_the_app_reports(page, app):
     page.goto(app.url + "/sweeps")
@@ -339,3 +377,139 @@ def test_a_sweep_from_the_app_reports(page, app):
     sweep_dirs = list((app.root / "outputs" / "app" / "multirun").glob("*/*-calibration"))
     assert len(sweep_dirs) == 1
     assert json.loads((sweep_dirs[0] / "0" / "status.json").read_text())["status"] == "completed"
+
+
+# -- what users hit (issue #23) ---------------------------------------------------------------------
+def test_invalid_input_is_said_in_the_fields_units_and_the_views_go_stale(page, app):
+    page.goto(app.url + "/preview")
+    _text_is(page, "res-pos-after", "1.12 um")
+    assert page.locator(_id("preview-image")).get_attribute("data-stale") == "false"
+    page.locator(_id("field-gripper.jaw_gap")).fill("-5")
+    message = _field_message(page, "gripper.jaw_gap")
+    message.get_by_text("(got -5 um)").wait_for()
+    assert "0.005" not in message.inner_text()
+    page.wait_for_function("sel => document.querySelector(sel).getAttribute('data-stale') === 'true'", arg=_id("preview-image"))
+    assert page.locator(_id("fits")).inner_text().startswith("stale")
+    page.locator(_id("field-gripper.jaw_gap")).fill("")
+    message.get_by_text("needs a value in um").wait_for()
+    # A decimal comma is a decimal point, not Hydra's list.
+    page.locator(_id("field-gripper.jaw_gap")).fill("300,5")
+    page.wait_for_function("sel => document.querySelector(sel).getAttribute('data-stale') === 'false'", arg=_id("preview-image"))
+    assert "multirun" not in page.content()
+
+
+def test_a_field_that_is_no_number_says_why_the_run_waits(page, app):
+    page.goto(app.url + "/")
+    page.locator(_id("tab-controllers")).click()
+    page.locator(_id("field-sample_hz")).fill("abc")
+    page.locator(_id("tab-simulation")).click()
+    page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('not ready: ')", arg=_id("status"))
+    assert "sample_hz" in page.locator(_id("status")).inner_text() or "sample frequency" in page.locator(_id("status")).inner_text()
+    assert page.locator(_id("run")).is_disabled()
+    page.get_by_text("Not ready:").first.wait_for()
+    page.locator(_id("tab-controllers")).click()
+    page.locator(_id("field-sample_hz")).fill("20")
+    page.locator(_id("tab-simulation")).click()
+    page.wait_for_function("sel => document.querySelector(sel).innerText === 'ready'", arg=_id("status"))
+    assert page.locator(_id("run")).is_enabled()
+
+
+def test_the_guide_and_reset(page, app):
+    page.goto(app.url + "/")
+    page.locator(_id("tab-guide")).click()
+    page.locator(_id("guide")).get_by_text("The episode").wait_for()
+    page.locator(_id("tab-model")).click()
+    page.locator(_id("field-object.diameter")).fill("420")
+    page.locator(_id("group-object")).click()
+    page.get_by_role("option", name="hydrogel", exact=True).click()
+    page.locator(_id("tab-simulation")).click()
+    page.get_by_text("object=hydrogel").first.wait_for()
+    page.locator(_id("reset")).click()
+    page.locator(_id("tab-model")).click()
+    page.wait_for_function("sel => document.querySelector(sel).value === '500'", arg=_id("field-object.diameter"))
+    page.locator(_id("tab-simulation")).click()
+    page.wait_for_function("sel => !document.querySelector(sel).innerText.includes('object=hydrogel')", arg=_id("summary"))
+
+
+def test_a_rejected_sweep_says_why_on_the_page(page, app):
+    page.goto(app.url + "/sweeps")
+    page.locator(f'{_id("experiments")} tr:has(td:text-is("calibration")) .q-checkbox').click()
+    page.locator(_id("sweep-extra")).fill("sample_hz=0")
+    page.locator(_id("sweep-run")).click()
+    page.wait_for_function("sel => document.querySelector(sel).innerText.includes('rejected')", arg=_id("sweep-status"), timeout=120_000)
+    assert "sample_hz: must be" in page.locator(_id("sweep-status")).inner_text()
+
+
+def test_playing_and_one_frame_are_two_modes_and_play_resumes(page, app, recorded):
+    page.goto(app.url + "/")
+    page.locator(_id("tab-playback")).click()
+    page.locator(_id("playback-dir")).fill(str(recorded.path))
+    page.locator(_id("playback-open")).click()
+    page.wait_for_function("sel => document.querySelector(sel).innerText.includes('frames')", arg=_id("playback-info"))
+    page.locator(_id("playback-speed")).click()
+    page.get_by_role("option", name="0.25x", exact=True).click()
+    page.locator(_id("playback-play")).click()
+    page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('frame 3 ')", arg=_id("playback-caption"))
+    assert page.locator(_id("playback-frame")).is_disabled() and page.locator(_id("playback-show")).is_disabled()
+    page.locator(_id("playback-play")).click()  # pause
+    paused = int(page.locator(_id("playback-frame")).input_value())
+    assert paused >= 3 and page.locator(_id("playback-frame")).is_enabled()
+    page.locator(_id("playback-play")).click()  # play on: from where it was, not from frame 0
+    page.wait_for_function("([sel, n]) => { const m = document.querySelector(sel).innerText.match(/^frame (\\d+) /); return m && +m[1] > n; }",
+                           arg=[_id("playback-caption"), paused])
+    page.locator(_id("playback-play")).click()
+
+
+def test_the_playback_tab_offers_the_runs_that_exist(page, app):
+    page.goto(app.url + "/")
+    page.locator(_id("tab-playback")).click()
+    page.locator(_id("playback-refresh")).click()
+    page.locator(_id("playback-runs")).click()
+    # The app's own runs with frames (this module's runs wrote some below --out).
+    options = page.get_by_role("option")
+    options.first.wait_for()
+    assert options.count() >= 1
+
+
+@pytest.mark.slow
+def test_stopping_the_app_ends_every_process_it_started(browser, tmp_path):
+    """A sweep's joblib workers and their resource trackers end with the app (they were left idling)."""
+    from mvsim.app.worker import descendants
+
+    port = _free_port()
+    env = {k: v for k, v in os.environ.items() if k != "PYTEST_CURRENT_TEST"}
+    log = open(tmp_path / "app.log", "w")
+    proc = subprocess.Popen([sys.executable, "-m", "mvsim.app", "--port", str(port), "--out", str(tmp_path / "outputs"), "--reports", str(tmp_path / "reports"),
+                             "--configs", str(tmp_path / "configs")], stdout=log, stderr=subprocess.STDOUT, cwd=tmp_path, env=env)
+    url = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + 60
+        while True:
+            try:
+                urllib.request.urlopen(url + "/sweeps", timeout=2).read()
+                break
+            except OSError:
+                assert proc.poll() is None and time.monotonic() < deadline, (tmp_path / "app.log").read_text()
+                time.sleep(0.3)
+        page = browser.new_page()
+        page.goto(url + "/sweeps")
+        page.locator(f'{_id("experiments")} tr:has(td:text-is("robustness")) .q-checkbox').click()  # long: stopped early
+        page.locator(_id("sweep-run")).click()
+        page.wait_for_function("sel => /runs done/.test(document.querySelector(sel).innerText)", arg=_id("sweep-status"), timeout=RUN_TIMEOUT_MS)
+        deadline = time.monotonic() + 60
+        while len(descendants(proc.pid)) < 3 and time.monotonic() < deadline:
+            time.sleep(0.5)
+        started = descendants(proc.pid)
+        assert len(started) >= 3  # the sweep's worker and its joblib workers
+        page.close()
+    finally:
+        proc.send_signal(signal.SIGINT)  # Ctrl-C
+        proc.wait(60)
+        log.close()
+    deadline = time.monotonic() + 15
+    alive = lambda: [p for p in started if Path(f"/proc/{p}").exists() and Path(f"/proc/{p}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"]  # noqa: E731
+    while alive() and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not alive(), [Path(f"/proc/{p}/cmdline").read_bytes() for p in alive()]
+    assert "Traceback" not in (tmp_path / "app.log").read_text()
+    assert "Application shutdown failed" not in (tmp_path / "app.log").read_text()

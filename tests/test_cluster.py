@@ -338,6 +338,8 @@ def test_the_launcher_options_have_every_plugin_field_and_lost_after(mvsim_launc
     want = OmegaConf.to_container(OmegaConf.structured(plugin), resolve=False)
     assert got.pop("_target_") == conf._target_ and want.pop("_target_") != conf._target_
     assert got.pop("lost_after") == lost_after
+    if option == "submitit_slurm":
+        assert got.pop("keep_jobs") is False  # a stopped sweep cancels its SLURM jobs unless told otherwise
     assert got == want
     assert conf._target_ == f"{launchers.PLUGIN_MODULE}.{conf._target_.rsplit('.', 1)[1]}"
 
@@ -350,6 +352,8 @@ def test_the_launcher_options_take_overrides(mvsim_launcher_configs):
 def test_the_launcher_takes_lost_after_and_passes_the_rest_to_submitit(tmp_path):
     launcher = launchers.SlurmLauncher(lost_after=12, submitit_folder=str(tmp_path / "%j"), timeout_min=5, partition="debug", max_num_timeout=0, cpus_per_task=2)
     assert launcher.lost_after == 12 and "lost_after" not in launcher.params
+    assert not launcher.keep_jobs and "keep_jobs" not in launcher.params
+    assert launchers.SlurmLauncher(keep_jobs=True, submitit_folder=str(tmp_path / "%j")).keep_jobs
     assert launchers.LocalLauncher(submitit_folder=str(tmp_path)).lost_after == 60
     assert launchers.SlurmLauncher(submitit_folder=str(tmp_path)).lost_after == 600
 
@@ -452,6 +456,36 @@ def _slurm_up() -> bool:
         return subprocess.run(["sacct", "-n", "-j", "1"], capture_output=True, text=True, timeout=15).returncode == 0
     except (OSError, subprocess.TimeoutExpired):
         return False
+
+
+def test_the_sacct_warning_is_said_once():
+    import logging
+
+    once = launchers._SaidOnce()
+    record = lambda: logging.LogRecord("submitit", logging.WARNING, "", 0, "Call #%d - Bypassing sacct error %s, status may be inaccurate.", (3, "x"), None)  # noqa: E731
+    assert once.filter(record()) and not once.filter(record()) and not once.filter(record())
+    assert once.filter(logging.LogRecord("submitit", logging.WARNING, "", 0, "something else", (), None))
+
+
+@pytest.mark.slow
+def test_slurm_ctrl_c_cancels_the_jobs_the_sweep_submitted(mvsim_cmd, tmp_path):
+    if not _slurm_up():
+        pytest.skip("no SLURM cluster with accounting (sinfo, sacct) here")
+    argv, env = mvsim_cmd
+    proc = subprocess.Popen(
+        [*argv, "-m", "hydra/launcher=submitit_slurm", "record.images=none", "hold.duration=60,60", "stop_after=hold", f"hydra.sweep.dir={tmp_path}",
+         "hydra.launcher.timeout_min=5", "hydra.launcher.cpus_per_task=1", "hydra.launcher.array_parallelism=1"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+    )
+    try:
+        job = wait_until(lambda: next((p.name.split("_")[0] for p in (tmp_path / ".submitit").glob("*_*") if p.is_dir()), None) if proc.poll() is None else pytest.fail(proc.communicate()[1]), what="the job array")
+        wait_until(lambda: rundir.read_status(tmp_path / "0") is not None, what="job 0 running")
+        proc.send_signal(signal.SIGINT)
+    finally:
+        out, err = _finish(proc, timeout=120)
+    assert "Traceback" not in err
+    assert f"mvsim: cancelled 2 SLURM jobs of the sweep: {job}_0 {job}_1" in err, err
+    wait_until(lambda: subprocess.run(["squeue", "-h", "-j", job], capture_output=True, text=True).stdout.strip() == "", what="the jobs gone from the queue")
 
 
 @pytest.mark.slow

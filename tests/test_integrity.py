@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 
+import mvsim
 from mvsim import runs
 from mvsim.recorder import scan_state
 from mvsim.reporting import build
@@ -238,6 +239,20 @@ def good_run(tmp_path_factory):
     return run_dir
 
 
+def _flip(path: Path) -> None:
+    """Flip bytes in the middle of the file: inside a compressed chunk."""
+    data = bytearray(path.read_bytes())
+    mid = len(data) // 2
+    for i in range(mid, mid + 64):
+        data[i] ^= 0xFF
+    path.write_bytes(bytes(data))
+
+
+# The breakages of what says whether a run finished whole: each makes it not completed, everywhere.
+NOT_COMPLETED = ("state_truncated", "state_garbage", "state_empty", "state_missing", "state_a_directory", "state_to_20k",
+                 "state_flipped_in_a_chunk", "status_failed", "status_empty", "status_garbage")
+
+
 def _truncate(path: Path, keep: float) -> None:
     data = path.read_bytes()
     path.write_bytes(data[: int(len(data) * keep)])
@@ -258,6 +273,12 @@ BREAKAGES = {
     "state_truncated": lambda d: _truncate(d / "state.mcap", 0.5),
     "state_garbage": lambda d: (d / "state.mcap").write_bytes(os.urandom(5000)),
     "state_empty": lambda d: (d / "state.mcap").write_bytes(b""),
+    "state_missing": lambda d: (d / "state.mcap").unlink(),
+    "state_a_directory": lambda d: ((d / "state.mcap").unlink(), (d / "state.mcap").mkdir()),
+    "state_to_20k": lambda d: _truncate(d / "state.mcap", 20_000 / (d / "state.mcap").stat().st_size),
+    "state_flipped_in_a_chunk": lambda d: _flip(d / "state.mcap"),
+    "status_failed": lambda d: (d / "status.json").write_text(json.dumps({**json.loads((d / "status.json").read_text()), "status": "failed", "reason": "told so"})),
+    "status_empty": lambda d: (d / "status.json").write_bytes(b""),
     "images_truncated": lambda d: _truncate(d / "images.mcap", 0.5),
     "images_garbage": lambda d: (d / "images.mcap").write_bytes(os.urandom(5000)),
 }
@@ -280,6 +301,10 @@ def test_every_reader_survives_a_broken_run(good_run, tmp_path, breakage):
     info = runs.inspect(broken)
     if info.status != "completed":
         assert breakage in fails and info.reason
+    if breakage in NOT_COMPLETED:
+        assert info.status in ("damaged", "failed"), (info.status, info.reason)
+        assert mvsim.load(broken).status == info.status and not mvsim.load(broken).completed
+        assert f"{breakage},{info.status}," in fails
     html = (tmp_path / "report" / "index.html").read_text()
     assert f"Runs from {root}" in html and "<td>good</td>" in html  # runs are named relative to the directories given
     # check: one verdict per run, never a traceback; the good run passes its bound.
@@ -287,8 +312,10 @@ def test_every_reader_survives_a_broken_run(good_run, tmp_path, breakage):
     thresholds.write_text("completed: {equals: true}\nforce_control.max_force_error_uN: {max: 10}\n")
     rows = check.check(root, check.load_thresholds(thresholds))
     assert all(ok for run, _, _, _, ok in rows if run == "good")
-    if breakage.startswith(("metrics", "config")):
+    if breakage.startswith(("metrics", "config")) or breakage in NOT_COMPLETED:
         assert not all(ok for run, _, _, _, ok in rows if run == breakage)
+    # The API's reader returns what is readable, never raises for damage.
+    mvsim.load(broken).to_pandas()
     # playback: a frame or one line, never a traceback.
     proc = subprocess.run([str(MVSIM.with_name("mvsim-playback")), str(broken), "--frame", "3", "--out", str(tmp_path / "f.png")], capture_output=True, text=True)
     assert proc.returncode in (0, 2) and "Traceback" not in proc.stderr, proc.stderr

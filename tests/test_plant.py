@@ -101,9 +101,11 @@ def test_adhesion_keeps_the_object_on_a_tip_until_the_plunger_pushes_it_off(seed
     assert held.bonded == (True, True)
     opened = plant.truth()
     assert opened.pose.jaw_gap > c.object.diameter / 2 + 60e-6
-    # Exactly one tip kept the object and dragged it along, off the gripper axis.
+    # Exactly one tip kept the object and dragged it along, off the gripper axis: the stronger (seed 1's
+    # two pull-offs are 0.015 uN apart, both reached in one step: the weaker still goes first).
     assert sum(opened.bonded) == 1
     side = 0 if opened.bonded[0] else 1
+    assert ("left", "right")[side] == max(plant.pull_off, key=plant.pull_off.get)
     axis_y = opened.pose.y
     offset = opened.object_centre[1] - axis_y
     assert (offset > 50e-6) if side == 0 else (offset < -50e-6)
@@ -416,3 +418,18 @@ def test_a_closing_jaw_is_stepped_from_the_period_it_can_reach_the_object(monkey
     assert skipped == 2 and none == 0
     assert slow[-1, 2] > 1e-6  # squeezing by the last period
     assert np.allclose(fast, slow, rtol=1e-4, atol=1e-12)
+
+
+def test_a_jaw_never_passes_into_an_object_the_other_jaw_pushes():
+    """The object off the axis by 100 um, both jaws closing at full speed: the first jaw pushes it
+    (friction 2 uN) into the second within a period. Every part's overlap with the undeformed disc
+    must be carried by the surface (indentation = penetration while touching), never left unsolved."""
+    c = aligned_config(clearance=225e-6)
+    c.object.position = [c.object.position[0], c.object.position[1] + 100e-6, c.object.position[2]]
+    plant = make_plant(c)
+    for _ in range(8):  # 8 periods: the jaws travel 400 um each, the squeeze is under way
+        plant.step(Command(jaw=-1.5e-3))
+        for name, p, *_ in plant._penetrations(("left", "right", "plunger")):
+            contact = plant._contacts[name]
+            assert p <= contact.u + 1e-9 or not contact.touching and p <= 0.0, (plant.time, name, p, contact.u)
+    assert all(plant.truth().contact)

@@ -2,6 +2,9 @@
 
     mvsim-app [--port 8080] [--host 127.0.0.1] [--out outputs] [--reports reports/app] [--configs configs]
 
+Off loopback (``--host 0.0.0.0``) it asks for the token it prints at start
+(:mod:`mvsim.app.access`).
+
 Pages: ``/`` the main app (parameters, controllers, simulation with a lamp
 per stage and the debug switches, playback, calibration, results),
 ``/preview`` the Image Generation Simulator, ``/sweeps`` the experiments.
@@ -16,16 +19,18 @@ import sys
 from pathlib import Path
 
 
-def build(out: Path, reports: Path, configs: Path) -> None:
-    """Register the pages (each browser tab gets its own page objects and runs)."""
+def build(out: Path, reports: Path, configs: Path, host: str = "127.0.0.1", port: int = 8080, token: str | None = None) -> None:
+    """Register the pages (each browser tab gets its own page objects and runs) and the access rules."""
     import matplotlib
 
     matplotlib.use("Agg")  # figures are drawn into PNGs, in worker threads
-    from nicegui import app, ui
+    from nicegui import app, core, ui
 
-    from mvsim.app import main_page, preview_page, sweeps_page, worker
+    from mvsim.app import access, main_page, preview_page, sweeps_page, worker
 
-    app.on_shutdown(worker.shutdown)
+    access.install(app, core.sio, host, port, token)
+
+    app.on_shutdown(lambda: worker.shutdown())  # NiceGUI hands a handler with a parameter its App
     reports.mkdir(parents=True, exist_ok=True)
     app.add_static_files("/reports", str(reports))
 
@@ -60,7 +65,13 @@ def main(argv: list[str] | None = None) -> int:
     except ImportError:
         print("mvsim-app: error: the app needs its extra: pip install 'mvsim[app]'", file=sys.stderr)
         return 2
-    build(args.out.resolve(), args.reports.resolve(), args.configs.resolve())
-    print(f"mvsim-app: serving on http://{args.host}:{args.port}/  (Ctrl-C stops it)", flush=True)
+    from mvsim.app import access
+
+    token = None if access.is_loopback(args.host) else access.new_token()
+    build(args.out.resolve(), args.reports.resolve(), args.configs.resolve(), args.host, args.port, token)
+    if token is None:
+        print(f"mvsim-app: serving on http://{args.host}:{args.port}/  (this machine only; Ctrl-C stops it)", flush=True)
+    else:
+        print(f"mvsim-app: serving on http://{args.host}:{args.port}/?token={token}  (off loopback: the token is needed; Ctrl-C stops it)", flush=True)
     ui.run(host=args.host, port=args.port, reload=False, show=False, title="mvsim", show_welcome_message=False, reconnect_timeout=10.0)
     return 0

@@ -25,10 +25,33 @@ from mvsim.config import ConfigError
 
 MODEL = [p for p in P.SCENE if p.key.startswith("object.") and p.index is None]
 INITIAL = [p for p in P.SCENE if p.key.startswith("gripper.") or (p.key == "object.position")]
-CAMERA = [p for p in P.SCENE if p.key.startswith("camera.")] + P.CAMERA_MORE + [
-    P.Param("camera_control.duration", "camera control duration", "s", 1, 0.05, 2, 0.05),
-]
+CAMERA = [p for p in P.SCENE if p.key.startswith("camera.")] + P.CAMERA_MORE + [P.CAMERA_CONTROL_DURATION]
 GAINS = {s: P.controller_params(s) for s in ("gripper", "jaw", "force")}
+# The paper's introduction to its simulator (Sec. 2 and 4): what each tab sets and what a run does.
+GUIDE = """
+### mvsim: the vision-based manipulator simulator (Yu and Hao, *Actuators* 2023, 12(2), 78)
+
+A two-jaw microgripper grasps, holds and releases a ~500 um soft object. Every loop is closed
+through the camera: the controllers see only the rendered frames, and the force is measured from
+the object's deformation in the images (vision-based force measurement, VBFM, Eq. 6).
+
+**The episode**, one stage after the other (Sec. 3):
+1. *gripper position*: the stage brings the tips' centre onto the object (Table 1);
+2. *camera control*: the camera zooms in, raising the resolution (Table 2);
+3. *jaw position*: the jaws close until the images show contact (Table 3);
+4. *force control*: the jaws squeeze to the reference force, read from the images (Table 4);
+5. *hold*: the force is held;
+6. *release*: the jaws open, and the plunger pushes the object off the tip it sticks to.
+
+**The tabs**: *Model* (the object's material and size, the actuators), *Initialization* (where
+the gripper and the object start), *Camera* (camera and zoom), *Controllers* (each stage's
+controller and gains), *Force, hold, release*; *Simulation* runs it, with a lamp per stage and
+the debug stops (stop after a stage); *Playback* shows the recorded frames, *Calibration* fits
+Eq. 6, *Results* draws the responses. *Reset* puts every field back to the paper's scenario.
+
+Everything here is also the command line: the Simulation tab shows the `mvsim` command that
+runs the same episode, and every run is an ordinary run directory.
+"""
 SAMPLE_HZ = P.RUN[0]
 
 
@@ -43,7 +66,7 @@ class MainPage:
     def __init__(self, out: Path, configs: Path):
         base = mvsim.configure([])
         self.out, self.configs = out, configs
-        self.groups = [P.CAMERA, P.ACTUATOR, P.START, *P.controller_groups(base)]
+        self.groups = [P.CAMERA, P.ACTUATOR, P.MATERIAL, P.START, *P.controller_groups(base)]
         params = MODEL + INITIAL + CAMERA + [p for g in GAINS.values() for p in g] + P.FORCE + P.RUN
         self.form = P.Form(params, self.groups)
         self.live = LiveForm(self.form, _work, self._configured, base)
@@ -74,14 +97,20 @@ class MainPage:
         header("/")
         view = self.live.view
         with ui.tabs().classes("w-full bg-slate-100") as tabs:
-            names = ["Model", "Initialization", "Camera", "Controllers", "Force, hold, release", "Simulation", "Playback", "Calibration", "Results"]
+            names = ["Guide", "Model", "Initialization", "Camera", "Controllers", "Force, hold, release", "Simulation", "Playback", "Calibration", "Results"]
             tab = {n: testid(ui.tab(n), f"tab-{n.split(',')[0].lower()}") for n in names}
         self.tabs = tabs
+        with ui.row().classes("w-full justify-end px-4"):
+            testid(ui.button("Reset", icon="restart_alt", on_click=self.reset).props("flat"), "reset")
         with ui.tab_panels(tabs, value=tab["Simulation"]).classes("w-full"):
+            with ui.tab_panel(tab["Guide"]):
+                testid(ui.markdown(GUIDE).classes("max-w-4xl"), "guide")
             with ui.tab_panel(tab["Model"]):
                 with ui.row().classes("gap-6 items-start"):
                     with ui.card().classes("w-[32rem]"):
                         ui.label("Object (paper Eq. 6-8)").classes("text-lg font-bold")
+                        view.group(P.MATERIAL)
+                        ui.label("paper: linear elastic, as Eq. 6 assumes; hydrogel, cell: viscoelastic (conf/object/). A value typed below wins over the preset.").classes("text-sm text-gray-600")
                         view.fields(MODEL)
                     with ui.card().classes("w-[32rem]"):
                         ui.label("Actuators").classes("text-lg font-bold")
@@ -112,6 +141,13 @@ class MainPage:
                 self.calibration.build()
             with ui.tab_panel(tab["Results"]):
                 self.results.build()
+        self.live.changed()
+
+    def reset(self) -> None:
+        """Every field and choice back to the defaults (the paper's scenario), as a new page would have them."""
+        self.form.edited.clear()
+        for g in self.groups:
+            self.form.choice[g.name] = g.default
         self.live.changed()
 
     def _controllers(self) -> None:

@@ -117,11 +117,56 @@ def display(p: Param, v: Any) -> str:
     return f"{x:.6g}" if math.isfinite(x) else str(x)
 
 
+_DECIMAL_COMMA = re.compile(r"^\s*[-+]?\d*,\d+(?:[eE][-+]?\d+)?\s*$")
+_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+
+
+def number_text(text: str) -> str:
+    """What a number field holds, a decimal comma read as a point ("1,5" is 1.5 here, not Hydra's list)."""
+    text = (text or "").strip()
+    return text.replace(",", ".") if _DECIMAL_COMMA.match(text) else text
+
+
+def field_problem(p: Param, text: str) -> str | None:
+    """What is wrong with a number field's text before any config is composed, in its own units; None: nothing."""
+    if p.kind not in ("number", "int"):
+        return None
+    text = number_text(text)
+    if not text:
+        return f"{p.label}: needs a value" + (f" in {p.unit}" if p.unit else "")
+    try:
+        x = float(text)
+    except ValueError:
+        return f"{p.label}: must be a number" + (f" in {p.unit}" if p.unit else "") + f" (got {text!r})"
+    if p.kind == "int" and not x.is_integer():
+        return f"{p.label}: must be a whole number (got {text!r})"
+    return None
+
+
+_SI = {"mm": "m", "um": "m", "uN": "N", "um/s": "m/s", "mm/s": "m/s"}
+
+
+def in_field_units(p: Param, message: str) -> str:
+    """A validation message (SI) restated in the field's units: its bounds, the value given and any
+    quantity in the field's SI unit (-5 typed in mm: 'got -5', not 'got -0.005')."""
+    si = _SI.get(p.unit)
+    if si is None or p.scale == 1.0:
+        return message
+
+    def scaled(x: str) -> str:
+        return f"{float(x) * p.scale:.6g}"
+
+    out = re.sub(rf"({_NUMBER}) {re.escape(si)}(?![\w/])", lambda m: f"{scaled(m.group(1))} {p.unit}", message)
+    out = re.sub(rf"((?:>=|<=|>|<) )({_NUMBER})(?= and)", lambda m: m.group(1) + scaled(m.group(2)), out)
+    return re.sub(rf"\(got ({_NUMBER})\)", lambda m: f"(got {scaled(m.group(1))} {p.unit})", out)
+
+
 def override_value(p: Param, text: str) -> str:
     """The override's value for what the user typed: SI if it is a number, else as typed (the command line will say why not)."""
     text = text.strip()
     if p.kind in ("switch", "choice", "text"):
         return text if text else "null"
+    text = number_text(text)
     try:
         x = float(text)
     except ValueError:
@@ -182,6 +227,20 @@ class Form:
         """Every field's text: as typed where edited, else the config's value."""
         return {p.id: self.edited.get(p.id, display(p, config_value(config, p))) for p in self.params}
 
+    def field_error(self):
+        """A ConfigError for the first edited field whose text is no value at all (checked here, in its units)."""
+        from mvsim.config import ConfigError
+
+        for pid, text in self.edited.items():
+            problem = field_problem(self.param(pid), text)
+            if problem is not None:
+                return ConfigError(pid, problem.split(": ", 1)[1])
+        return None
+
+    def message_for(self, pid: str, error) -> str:
+        """``error`` as shown at field ``pid``: in the field's units."""
+        return in_field_units(self.param(pid), str(error)) if pid in {p.id for p in self.params} else str(error)
+
     def field_of(self, key: str) -> list[str]:
         """The ids of the fields an error on config ``key`` belongs to (a group's error: the group)."""
         # A list element's error names the element (camera.position[2]); a list's, the list.
@@ -217,7 +276,7 @@ class Form:
 
     def load(self, path: Path) -> None:
         """Take the groups and values of experiment file ``path``; raises ConfigError (the command line's message) for a bad one."""
-        from mvsim import api
+        from mvsim import api, guard
         from mvsim.config import ConfigError
 
         path = Path(path)
@@ -226,7 +285,9 @@ class Form:
         except ValueError as exc:
             raise ConfigError(str(path), str(exc)) from None
         try:
-            data = yaml.safe_load(path.read_text()) or {}
+            text = path.read_text()
+            guard.check_yaml(text, str(path))
+            data = yaml.safe_load(text) or {}
         except (OSError, yaml.YAMLError) as exc:
             raise ConfigError(str(path), f"cannot be read ({exc})") from exc
         choice = {g.name: g.default for g in self.groups}
@@ -274,6 +335,7 @@ def save_experiment(form: Form, config, directory: Path, name: str, title: str, 
 # -- what the pages show ------------------------------------------------------------------------
 CAMERA = Group("camera", "camera", ("ideal", "microscope"), "ideal")
 ACTUATOR = Group("actuator", "actuators", ("ideal", "piezo"), "ideal")
+MATERIAL = Group("object", "material", ("paper", "hydrogel", "cell"), "paper")
 
 SCENE = [
     # camera (paper Fig. 14: focal length before and after, Zc, position, pixel size, resolution)
@@ -322,6 +384,7 @@ RUN = [
     Param("vbfm.calibration", "calibration: auto, paper or a calibration.json", "", kind="text"),
 ]
 CALIBRATION_VELOCITY = Param("calibration.jaw_velocity", "jaw velocity", "um/s", 1e6)
+CAMERA_CONTROL_DURATION = Param("camera_control.duration", "camera control duration", "s", 1, 0.05, 2, 0.05)
 CAMERA_MORE = [
     Param("camera.noise_std", "noise std", "grey", 1, 0, 20, 0.5),
     Param("camera.blur_sigma", "blur sigma", "px", 1, 0, 4, 0.1),

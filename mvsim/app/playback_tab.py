@@ -39,6 +39,16 @@ def _open(run_dir: Path):
     return recording, recording.count()
 
 
+def _runs_with_frames(out: Path) -> list[tuple[Path, str]]:
+    """(run directory, label) of the runs below ``out`` with an images.mcap, newest first (worker thread)."""
+    found = []
+    for info in mvsim.find([out]) if Path(out).exists() else []:
+        images = info.path / "images.mcap"
+        if images.is_file():
+            found.append((images.stat().st_mtime, info.path, f"{info.path.relative_to(out) if info.path.is_relative_to(out) else info.path} ({info.status})"))
+    return [(p, label) for _, p, label in sorted(found, key=lambda x: x[0], reverse=True)]
+
+
 class PlaybackTab:
     def __init__(self, page: "MainPage"):
         self.page = page
@@ -50,18 +60,36 @@ class PlaybackTab:
 
     def build(self) -> None:
         with ui.row().classes("w-full items-end gap-4"):
+            self.runs = testid(ui.select({}, label="runs with frames (newest first)", on_change=self._chosen).classes("w-[30rem]"), "playback-runs")
+            testid(ui.button("refresh", icon="refresh", on_click=self.list_runs).props("flat dense"), "playback-refresh")
+        with ui.row().classes("w-full items-end gap-4"):
             self.dir = testid(ui.input("run directory").classes("w-[44rem]"), "playback-dir")
             testid(ui.button("Open", on_click=lambda: self.open(Path(self.dir.value))), "playback-open")
             self.info = testid(ui.label("").classes("text-sm"), "playback-info")
         with ui.row().classes("w-full items-end gap-4"):
             self.index = testid(ui.number("frame", value=0, min=0, step=1, format="%d").classes("w-28"), "playback-frame")
-            testid(ui.button("Show frame", on_click=self.show_frame), "playback-show")
+            self.show_button = testid(ui.button("Show frame", on_click=self.show_frame), "playback-show")
             self.overlay = testid(ui.switch("vision overlay", value=True), "playback-overlay")
             self.speed = testid(ui.select(list(SPEEDS), value="1x", label="speed").classes("w-24"), "playback-speed")
             self.play_button = testid(ui.button("Play", icon="play_arrow", on_click=self.toggle), "playback-play")
         self.caption = testid(ui.label("").classes("font-mono"), "playback-caption")
         self.image = testid(ui.image("").classes("w-[640px] border bg-gray-200"), "playback-image")
         self.timer = ui.timer(1.0 / PLAY_FPS, self._tick, active=False)
+        ui.timer(0.1, self.list_runs, once=True)
+
+    async def list_runs(self) -> None:
+        """The runs below the app's --out that recorded frames, newest first, to choose from."""
+        out = self.page.out
+        found = await run.io_bound(_runs_with_frames, out)
+        self.runs.options = {str(p): label for p, label in found}
+        self.runs.update()
+
+    def _chosen(self, e) -> None:
+        if e.value:
+            self.dir.value = e.value
+            from nicegui import background_tasks
+
+            background_tasks.create(self.open(Path(e.value)))
 
     async def open(self, run_dir: Path) -> None:
         self.stop()
@@ -72,9 +100,15 @@ class PlaybackTab:
         except PlaybackError as exc:
             self.recording, self.info.text = None, str(exc)
             return
+        except (OSError, ValueError, KeyError) as exc:  # a damaged recording: said, never "reading" for ever
+            self.recording, self.info.text = None, f"cannot be read ({type(exc).__name__}: {exc})"
+            return
+        status = mvsim.load(run_dir).status
+        if status == "damaged":
+            self.info.text = f"damaged: {mvsim.load(run_dir).reason}; "
         state = self.recording.state
         span = f", t = 0 to {state['t'].iloc[-1]:.2f} s" if "t" in state and len(state) else ""
-        self.info.text = f"{self.count} frames{span}"
+        self.info.text = (self.info.text if status == "damaged" else "") + f"{self.count} frames{span}"
 
     async def show_frame(self) -> None:
         self.stop()
@@ -100,9 +134,15 @@ class PlaybackTab:
             if self.recording is None:
                 return
         self.playing += 1  # a tick of an earlier play that is still reading ends with it
-        self.frames, self.pending = iter(self.recording), None
+        # Play on from the frame shown (a pause then play resumes there; at the end, from the start).
+        start = int(self.index.value or 0)
+        start = 0 if start >= self.count - 1 else start
+        self.frames, self.pending = (f for f in iter(self.recording) if f[1] >= start), None
         self.t0_wall, self.t0_sim = time.monotonic(), None
         self.play_button.text, self.play_button.icon = "Pause", "pause"
+        # Playing and showing one frame are two modes: the frame field follows the playing, read-only.
+        self.index.disable()
+        self.show_button.disable()
         self.timer.activate()
 
     def stop(self) -> None:
@@ -110,6 +150,8 @@ class PlaybackTab:
         self.frames = None
         if hasattr(self, "play_button"):
             self.play_button.text, self.play_button.icon = "Play", "play_arrow"
+            self.index.enable()
+            self.show_button.enable()
 
     @staticmethod
     def _advance(frames, pending, target: float | None):

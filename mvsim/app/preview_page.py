@@ -15,7 +15,7 @@ import cv2
 from nicegui import run, ui
 
 import mvsim
-from mvsim.app import params as P
+from mvsim.app import params as P, safety
 from mvsim.app.widgets import LiveForm, data_url, header, testid
 from mvsim.config import ConfigError
 
@@ -85,7 +85,15 @@ class PreviewPage:
         self.live.changed()
 
     def show(self, result) -> None:
-        if result[2] is None:
+        stale = result[2] is None
+        # Invalid input: the views and numbers are still the last valid input's, and say so.
+        for element in (self.image, *self.cells.values()):
+            element.classes(add="opacity-40") if stale else element.classes(remove="opacity-40")
+        self.image.props(f'data-stale="{str(stale).lower()}"')
+        if stale:
+            self.fits.text = "stale: of the last valid input"
+            self.fits.props("icon=history color=grey-7 text-color=white")
+            self.timing.text = ""
             return
         p, url, seconds = result[2]
         t = p.table
@@ -107,14 +115,30 @@ class PreviewPage:
             self.file_note.text = f"not saved: {self.live.error}"
             return
         try:
-            path, command = P.save_experiment(self.form, self.live.config, Path(self.save_dir.value), self.save_name.value, "Image Generation Simulator scene", " task=preview")
+            directory = self._directory()
+            path, command = P.save_experiment(self.form, self.live.config, directory, self.save_name.value, "Image Generation Simulator scene", " task=preview")
         except (ValueError, OSError) as exc:
             self.file_note.text = f"not saved: {exc}"
             return
         self.file_note.text = f"saved {path}; run it with: {command}"
 
+    def _directory(self) -> Path:
+        """The directory field, which must stay below the app's --configs folder (said at the field)."""
+        try:
+            directory = safety.below(self.config_dir, self.save_dir.value or ".", "directory")
+        except ValueError as exc:
+            self.save_dir.error = str(exc)
+            raise
+        self.save_dir.error = None
+        return directory
+
     async def load(self) -> None:
-        path = Path(self.save_dir.value) / "experiment" / f"{self.save_name.value}.yaml"
+        try:
+            path = self._directory() / "experiment" / f"{self.save_name.value}.yaml"
+            P.check_name(self.save_name.value)
+        except ValueError as exc:
+            self.file_note.text = f"not loaded: {exc}"
+            return
         try:
             await run.io_bound(self.form.load, path)
         except ConfigError as exc:

@@ -62,7 +62,7 @@ def _draw(run_dir: Path, stage: str, choice: str):
     """The figure's data URL (worker thread)."""
     r = mvsim.load(run_dir)
     df = r.to_pandas(units=False)
-    if df.empty or not (df["stage"] == stage).any():
+    if df.empty or "stage" not in df or not (df["stage"] == stage).any():
         return None
     with FIGURES:
         fig = _report_figure(stage, df, r.config) if choice == REPORT_FIGURE else _field_figure(stage, df, choice)
@@ -124,7 +124,13 @@ class ResultsTab:
     async def open(self, run_dir: Path) -> None:
         self.dir.value = str(run_dir)
         self.status.text = "reading"
-        r, self.df = await run.io_bound(_load, Path(run_dir))
+        try:
+            r, self.df = await run.io_bound(_load, Path(run_dir))
+        except (OSError, ValueError, KeyError) as exc:  # a reader that gives up says so, never leaves "reading"
+            self.status.text = f"{Path(run_dir).name}: cannot be read ({type(exc).__name__}: {exc})"
+            return
+        if not self.df.empty and "stage" not in self.df:
+            self.df = self.df.iloc[0:0]  # a damaged state without its stages: nothing to draw
         self.run_dir = r.path
         self.status.text = f"{r.path.name}: {r.status}" + (f" ({r.reason})" if r.reason else "")
         metrics = r.metrics or {}

@@ -2,7 +2,7 @@
 
 A lamp lights green once the episode has passed its stage (the next stage
 began, or the run ended after it), amber while the stage runs, red where it
-failed; the final state is read back from the run's ``metrics.json``, the
+failed, orange where a cancelled run stopped; the final state is read back from the run's ``metrics.json``, the
 same file every other command reads.
 """
 
@@ -20,7 +20,7 @@ from mvsim.app.worker import Job
 if TYPE_CHECKING:
     from mvsim.app.main_page import MainPage
 
-LAMP = {"idle": "grey-5", "running": "amber-7", "passed": "green-6", "failed": "red-6"}
+LAMP = {"idle": "grey-5", "running": "amber-7", "passed": "green-6", "failed": "red-6", "interrupted": "orange-9"}
 
 
 class SimulationTab:
@@ -64,7 +64,8 @@ class SimulationTab:
                     ui.label("true force")
                     self.true = testid(ui.label("-").classes("font-mono font-bold"), "true-force")
                     self.clock = testid(ui.label("").classes("font-mono"), "sim-time")
-                self.frame = testid(ui.image("").classes("w-[500px] h-[500px] border bg-gray-200"), "live-frame")
+                # No spinner or fade between frames: the latest frame stays until the next one has arrived.
+                self.frame = testid(ui.image("").props("no-spinner no-transition").classes("w-[500px] h-[500px] border bg-gray-200"), "live-frame")
                 self.run_dir = testid(ui.label("").classes("text-sm font-mono break-all"), "run-dir")
                 self.controls.log_box()
 
@@ -99,9 +100,16 @@ class SimulationTab:
             "",
             f"`{self.page.command(self.extra())}`",
         ]
+        if error is not None:
+            # The summary is the last valid config's; the run waits for the field to be fixed.
+            lines = [f"**Not ready: {error}** (below: the last valid settings)", "", *lines]
         self.summary_box.content = "\n".join(lines)
         if not self.controls.running:
             self.controls.run_button.enable() if error is None else self.controls.run_button.disable()
+            if error is not None:
+                self.controls.status.text = f"not ready: {error}"
+            elif self.controls.status.text.startswith("not ready"):
+                self.controls.status.text = "ready"  # a finished run's status stays until the next run
 
     # -- running ---------------------------------------------------------------------------------
     def _lamp(self, stage: str, state: str) -> None:
@@ -155,8 +163,12 @@ class SimulationTab:
         failed = metrics.get("failed_stage")
         # An interrupted run's metrics.json names only where it stopped: the stages seen live came before.
         ran = set(metrics.get("stages") or live.stages)
+        # A cancelled run stopped in the last stage it began: that one did not pass.
+        began = [s for s in P.STAGES if s in ran]
+        stopped = began[-1] if run.status == "interrupted" and began else None
         for s in P.STAGES:
-            self._lamp(s, "failed" if s == failed else "passed" if s in ran else "idle")
+            state = "failed" if s == failed else "interrupted" if s == stopped else "passed" if s in ran else "idle"
+            self._lamp(s, state)
         passed = [s for s in P.STAGES if self.state[s] == "passed"]
         self.controls.progress.value = len(passed) / len(self._planned())
         self.controls.status.text = f"{run.status}" + (f": {run.reason}" if run.reason else "")

@@ -15,6 +15,7 @@ from nicegui import ui
 import mvsim
 from mvsim import sweep
 from mvsim.rundir import Status
+from mvsim.app import safety
 from mvsim.app.widgets import JobControls, header, testid
 from mvsim.app.worker import Job
 
@@ -50,10 +51,16 @@ class SweepsPage:
             self.controls.status.text = "choose an experiment first"
             return
         name = chosen[0]["name"]
+        try:
+            extra = safety.sweep_overrides(self.extra.value or "", self.out)
+        except ValueError as exc:
+            self.extra.error = str(exc)
+            self.controls.status.text = f"not started: {exc}"
+            return
+        self.extra.error = None
         stamp = f"{_dt.datetime.now():%Y-%m-%d/%H-%M-%S}-{secrets.token_hex(3)}"
         sweep_dir = self.out / "app" / "multirun" / f"{stamp}-{name}"
         report = self.reports / f"{stamp.replace('/', '_')}-{name}"
-        extra = [o for o in (self.extra.value or "").split() if o]
         self.name = name
         self.report_link.visible = False
         self.controls.started(Job([f"experiment={name}", *extra], sweep_dir, kind="sweep", report=report).start(), f"{name}: starting in {sweep_dir}")
@@ -72,7 +79,7 @@ class SweepsPage:
             return
         self.controls.ended()
         end = live.end
-        text, _ = sweep.summary(outcomes) if outcomes else ("no jobs", 0)
+        text, _ = sweep.summary(outcomes) if outcomes else (end.get("reason") or "no jobs", 0)
         self.controls.status.text = f"{self.name}: {end['status']}: {text}"
         if end.get("report"):
             rel = Path(end["report"]).relative_to(self.reports)

@@ -138,9 +138,9 @@ class FormView:
                     inp.value = texts[pid]
                 s = self.sliders.get(pid)
                 x = _number(texts[pid]) if s is not None and texts is not None and pid in texts else None
-                if x is not None:  # text that is not a number leaves the slider where it was
-                    p = self.form.param(pid)
-                    s.value = min(max(x, p.lo), p.hi)
+                p = self.form.param(pid) if x is not None else None
+                if p is not None and p.lo <= x <= p.hi:  # text that is no number, or off the slider's range, leaves it where it was
+                    s.value = x
                 inp.error = errors.get(pid)
             for name, sel in self.selects.items():
                 if sel.value != self.form.choice[name]:
@@ -184,7 +184,9 @@ class LiveForm:
         try:
             while True:
                 self._dirty = False
-                result = await run.io_bound(self.work, self.overrides())
+                early = self.form.field_error()
+                # A field that holds no value is said at once, in its units; the last good config stays shown, marked stale.
+                result = (None, early, None) if early is not None else await run.io_bound(self.work, self.overrides())
                 config, self.error = result[0], result[1]
                 if config is not None:
                     self.config = config
@@ -200,7 +202,7 @@ class LiveForm:
         general = ""
         if self.error is not None:
             ids = self.form.field_of(self.error.key)
-            errors = {pid: str(self.error) for pid in ids}
+            errors = {pid: self.form.message_for(pid, self.error) for pid in ids}
             general = "" if ids else str(self.error)
         if self.general is not None:
             self.general.text = general

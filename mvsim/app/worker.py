@@ -13,11 +13,14 @@ clock only paces the display; the run never sees it.
 
 from __future__ import annotations
 
+import contextlib
+import io
 import logging
 import multiprocessing as mp
 import os
 import queue as queue_mod
 import signal
+import sys
 import threading
 import time
 import weakref
@@ -67,6 +70,22 @@ class _ToQueue(logging.Handler):
         self.q.put(("log", record.getMessage()))
 
 
+class _Tee(io.TextIOBase):
+    """Writes to two streams: the server's log and what the page is told."""
+
+    def __init__(self, *streams):
+        self.streams = streams
+
+    def write(self, text: str) -> int:
+        for s in self.streams:
+            s.write(text)
+        return len(text)
+
+    def flush(self) -> None:
+        for s in self.streams:
+            s.flush()
+
+
 def _child(q, parent: int, body) -> None:
     """Run ``body()`` -> end message in a worker; a SIGTERM at any point ends it as ``interrupted``."""
     from mvsim import interrupt
@@ -80,6 +99,8 @@ def _child(q, parent: int, body) -> None:
             end = body()
         except interrupt.Interrupted as exc:
             end = {"status": "interrupted", "reason": str(exc)}
+    # A sweep's joblib workers and their resource trackers would idle on for minutes after it: end them with it.
+    end_processes(descendants(os.getpid()))
     # The end must reach the page: a late Cancel no longer kills the process before the queue is flushed.
     for s in interrupt.SIGNALS:
         signal.signal(s, signal.SIG_IGN)
@@ -131,9 +152,16 @@ def _sweep_target(q, overrides: list[str], sweep_dir: str, report_dir: str, pare
         import mvsim
         from mvsim import cli
 
-        code = cli.run_command(["-m", *overrides, f"hydra.sweep.dir={sweep_dir}"])
+        said = io.StringIO()
+        with contextlib.redirect_stderr(_Tee(sys.stderr, said)):
+            code = cli.run_command(["-m", *overrides, f"hydra.sweep.dir={sweep_dir}"])
+        lines = [line for line in said.getvalue().splitlines() if line.strip()]
+        for line in lines:
+            q.put(("log", line))  # what the command line says goes to the page, not only to the server's log
         if code >= 128:
             return {"status": "interrupted", "reason": f"exit code {code}"}
+        if code == cli.EXIT_CONFIG:
+            return {"status": "rejected", "reason": lines[-1].removeprefix("mvsim: error: ") if lines else f"exit code {code}"}
         q.put(("log", f"sweep ended with exit code {code}; building the report"))
         try:
             mvsim.report([sweep_dir], report_dir)
@@ -150,13 +178,63 @@ _STARTED: "weakref.WeakSet[Job]" = weakref.WeakSet()
 
 
 def shutdown(timeout: float = 10.0) -> None:
-    """Cancel every job still running and wait up to ``timeout`` s for each to record its end."""
+    """Cancel every job still running, wait up to ``timeout`` s for each to record its end, then end
+    whatever any of them started and left (a sweep's joblib workers, their resource trackers)."""
     jobs = [j for j in _STARTED if j.process.is_alive()]
+    started = {pid for j in jobs if j.process.pid for pid in descendants(j.process.pid)}
     for j in jobs:
         j.cancel()
     for j in jobs:
         j.detach()
         j.process.join(timeout)
+    # Workers a job started outlive it when it ends first (reparented, nobody's children): the ones seen while it ran.
+    end_processes(started)
+
+
+def end_processes(pids: set[int], grace: float = 5.0) -> None:
+    """SIGTERM ``pids``, then SIGKILL those still there after ``grace`` s."""
+    for pid in pids:
+        _signal(pid, signal.SIGTERM)
+    deadline = time.monotonic() + grace
+    left = set(pids)
+    while left and time.monotonic() < deadline:
+        left = {pid for pid in left if _alive(pid)}
+        time.sleep(0.05)
+    for pid in left:
+        _signal(pid, signal.SIGKILL)
+
+
+def descendants(pid: int) -> set[int]:
+    """Every process below ``pid`` (Linux /proc): children, their children, ..."""
+    parents: dict[int, list[int]] = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue  # gone meanwhile
+        parents.setdefault(int(fields[1]), []).append(int(stat.parent.name))
+    out, todo = set(), [pid]
+    while todo:
+        for child in parents.get(todo.pop(), []):
+            if child not in out:
+                out.add(child)
+                todo.append(child)
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return False
+    return fields[0] != "Z"
+
+
+def _signal(pid: int, sig: int) -> None:
+    try:
+        os.kill(pid, sig)
+    except ProcessLookupError:
+        return  # ended by itself meanwhile
 
 
 class Job:

@@ -47,6 +47,13 @@ HEADLINE = {
 MAX_SWEEP_METRICS = 12
 
 
+def write_csv(df: pd.DataFrame, path: Path) -> None:
+    """A table's CSV; one without columns (no run of its kind) says so under a header instead of being one empty line."""
+    if len(df.columns) == 0:
+        df = pd.DataFrame({"note": [f"no run below the report's directories gives this table ({path.stem})"]})
+    df.to_csv(path, index=False)
+
+
 def failures(runs: list[Run]) -> pd.DataFrame:
     """Every run that is not completed, with its status and reason (columns run, status, reason)."""
     return pd.DataFrame([{"run": str(r.path), "status": r.status, "reason": r.problem} for r in runs if r.problem], columns=FAILURE_COLUMNS)
@@ -131,7 +138,7 @@ def _varies(values: pd.Series) -> bool:
 
 def _sweep_figures(doc: Document, sweeps: list[catalog.Sweep], table: pd.DataFrame) -> None:
     """Every varying metric of each sweep against each swept numeric parameter (seeds are replicates, not an axis),
-    one line per combination of the other swept parameters; the paper's bounds first, 12 metrics a figure."""
+    one line per combination of the other swept parameters; the paper's bounds first (and drawn), 12 metrics a figure."""
     bounds = robustness.paper_bounds()
     for sw in sweeps:
         rows = table[table["_path"].isin({str(r.path) for r in sw.runs})]
@@ -154,7 +161,7 @@ def _sweep_figures(doc: Document, sweeps: list[catalog.Sweep], table: pd.DataFra
             for k, chosen in enumerate(chunks):
                 part = f" (metrics {k * MAX_SWEEP_METRICS + 1}-{k * MAX_SWEEP_METRICS + len(chosen)} of {len(ordered)})" if len(chunks) > 1 else ""
                 doc.add(Figure(f"Sweep {sw.path.name} ({len(rows)} runs): metrics against {x}{part}" + (f", one line per {', '.join(group)}" if group else "") + "." + agg,
-                               F.sweep_metrics(rows, x, chosen, group)))
+                               F.sweep_metrics(rows, x, chosen, group, bounds)))
 
 
 def build(dirs: list[Path], out: Path) -> dict[str, Any]:
@@ -170,7 +177,7 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
 
     # The runs table: runs.csv in full, the HTML and PDF with its parameters and headline metrics.
     table = catalog.runs_table(runs, roots)
-    table.to_csv(out / "runs.csv", index=False)
+    write_csv(table, out / "runs.csv")
     table["_path"] = [str(r.path) for r in runs]
 
     # The paper's tables.
@@ -179,7 +186,7 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
     tc = paper.calibration(runs)
     comparisons = [t1, t2, t3, t4, tc]
     for t in comparisons:
-        t.to_frame().to_csv(out / f"{t.name}.csv", index=False)
+        write_csv(t.to_frame(), out / f"{t.name}.csv")
     present = [t for t in comparisons if not t.empty]
     findings = summary(comparisons, runs)
     if present or not findings.empty:
@@ -187,7 +194,7 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
         doc.add(Text("One row per table, generation and metric: the worst mvsim value over the table's rows against the paper's. "
                      "matches: within the metric's tolerance or 10 %; better / worse: in the metric's good direction; "
                      "meets / misses the bound: against the paper's '< x'.", note=True))
-        findings.to_csv(out / "summary.csv", index=False)
+        write_csv(findings, out / "summary.csv")
         doc.add(table_from_frame("Findings", findings, csv="summary.csv", marks=[[""] * (findings.shape[1] - 1) + [v] for v in findings["verdict"]], keys=2))
 
     show = showcase(runs)
@@ -200,20 +207,20 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
                           [m + [""] for m in marks], t.note, f"{t.name}.csv", keys=len(t.keys)))
             _paper_figures(doc, t, runs, show, show_df)
 
-    comp4.to_csv(out / "force_comparison.csv", index=False)
+    write_csv(comp4, out / "force_comparison.csv")
     release = paper.release_table(runs)
-    release.to_csv(out / "release.csv", index=False)
+    write_csv(release, out / "release.csv")
     stab = paper.stability_table(runs)
-    stab.to_csv(out / "stability.csv", index=False)
+    write_csv(stab, out / "stability.csv")
     rob = robustness.robustness(runs)
-    rob.to_csv(out / "robustness.csv", index=False)
+    write_csv(rob, out / "robustness.csv")
     factors = robustness.factor_summary(rob)
-    factors.to_csv(out / "robustness_factors.csv", index=False)
+    write_csv(factors, out / "robustness_factors.csv")
     mats = materials.materials_table(runs)
-    mats.to_csv(out / "materials.csv", index=False)
+    write_csv(mats, out / "materials.csv")
     rank1, rank4 = robustness.rankings(runs)
-    rank1.to_csv(out / "ranking_gripper.csv", index=False)
-    rank4.to_csv(out / "ranking_force.csv", index=False)
+    write_csv(rank1, out / "ranking_gripper.csv")
+    write_csv(rank4, out / "ranking_force.csv")
     rel = lambda df: df.assign(run=[catalog.relative_path(Path(p), roots) for p in df["run"]]) if "run" in df else df  # noqa: E731
     beyond = [
         ("Force controllers and gap methods (Sec. 3.5)", "Every force controller with both gap methods; the last column is what the gap measurement achieved: "
@@ -275,7 +282,7 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
     doc.add(table_from_frame(f"Runs ({len(table)})", _runs_display(runs, table), csv="runs.csv", keys=1))
 
     fails = failures(runs)
-    fails.to_csv(out / "failures.csv", index=False)
+    write_csv(fails, out / "failures.csv")
     doc.add(Heading("Runs that failed or are incomplete"))
     doc.add(table_from_frame(f"Failed or incomplete ({len(fails)})", rel(fails), csv="failures.csv"))
     write_html(doc, out / "index.html")

@@ -29,7 +29,7 @@ from omegaconf import OmegaConf
 from mvsim import runs as runs_api
 
 # Keys that name where and how a run was recorded, not what it simulated.
-BOOKKEEPING = ("seed", "record", "overwrite", "resume", "stop_after", "label", "hold.duration", "vbfm.calibration")
+BOOKKEEPING = ("seed", "record", "overwrite", "resume", "max_jobs", "stop_after", "label", "hold.duration", "vbfm.calibration")
 
 
 @dataclass

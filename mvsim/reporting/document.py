@@ -152,7 +152,7 @@ img{max-width:100%}
 {% if b.rows %}<div class="scroll"><table><thead><tr>{% for h in b.headers %}<th>{{ h }}</th>{% endfor %}</tr></thead><tbody>
 {% for row in b.rows %}<tr>{% for text, cls, tip in row %}<td{% if cls %} class="{{ cls }}"{% endif %}{% if tip %} title="{{ tip }}"{% endif %}>{{ text }}</td>{% endfor %}</tr>
 {% endfor %}</tbody></table></div>{% else %}<p>No runs.</p>{% endif %}
-{% if b.coloured %}<p class="note">{{ legend }}</p>{% endif %}{% if b.wide %}<p class="note">The table scrolls sideways.</p>{% endif %}
+{% if b.coloured %}<p class="note">{{ legend }}</p>{% endif %}
 {% if b.csv %}<p class="note">CSV: <a href="{{ b.csv }}">{{ b.csv }}</a></p>{% endif %}
 {% elif b.kind == "figure" %}<figure><img alt="Figure {{ b.number }}" src="data:image/png;base64,{{ b.png }}"><figcaption><b>Figure {{ b.number }}.</b> {{ b.caption }}</figcaption></figure>
 {% endif %}{% endfor %}
@@ -422,6 +422,11 @@ def _figure(p: _Pages, f: Figure) -> None:
     if h + cap_h > PAGE_H - 2 * MARGIN:  # a figure taller than a page: scale it to one
         s = (PAGE_H - 2 * MARGIN - cap_h) / h
         w, h = w * s, h * s
+    room = p.room()
+    if h + cap_h > room and room - cap_h >= MIN_FIGURE_SCALE * h:
+        # Scaled to the room left rather than moved on, leaving the page below mostly blank.
+        s = (room - cap_h) / h
+        w, h = w * s, h * s
     p.need(h + cap_h)
     x = MARGIN + (TEXT_W - w) / 2
     p.ax.imshow(img, extent=(x, x + w, p.y + h, p.y), interpolation="antialiased")
@@ -429,6 +434,23 @@ def _figure(p: _Pages, f: Figure) -> None:
     p.ax.set_ylim(PAGE_H, 0)
     p.y += h + 4
     p.text(f"Figure {f.number}. {f.caption}", CAPTION, gap=10)
+
+
+MIN_FIGURE_SCALE = 0.7  # a figure is shrunk to this share at most to fit what is left of a page
+
+
+def _start_height(p: "_Pages", b) -> float:
+    """How much of block ``b`` must share the page with the heading before it, pt: two lines of text, a
+    table's header and first row, a figure (at the smallest it is drawn) with its caption."""
+    if isinstance(b, Text):
+        return 2 * (NOTE if b.note else BODY) * LEADING
+    if isinstance(b, Table):
+        return (3 + 2) * TABLE * LEADING + 4 * PAD
+    if isinstance(b, Figure):
+        w_in, h_in = b.size
+        scale = min(1.0, TEXT_W / (w_in * 72))
+        return min(MIN_FIGURE_SCALE * h_in * 72 * scale, PAGE_H - 2 * MARGIN - 60) + 3 * CAPTION * LEADING
+    return 0.0
 
 
 def write_pdf(doc: Document, path: Path) -> int:
@@ -446,11 +468,15 @@ def write_pdf(doc: Document, path: Path) -> int:
         p = _Pages(pdf, _Measure(core))
         p.new()
         p.text(doc.title, HEADING[1], bold=True, gap=8)
-        for b in doc.blocks:
+        blocks = list(doc.blocks)
+        for k, b in enumerate(blocks):
             if isinstance(b, Heading):
-                if b.level <= 2 and p.room() < 0.25 * (PAGE_H - 2 * MARGIN):
+                size = HEADING.get(b.level, BODY)
+                # A heading starts its section: it goes on with the beginning of what follows it, never alone at a page's foot.
+                following = _start_height(p, blocks[k + 1]) if k + 1 < len(blocks) else 0.0
+                if (b.level <= 2 and p.room() < 0.25 * (PAGE_H - 2 * MARGIN)) or p.room() < size * LEADING + 4 + following:
                     p.new()
-                p.text(b.text, HEADING.get(b.level, BODY), bold=True, gap=4)
+                p.text(b.text, size, bold=True, gap=4)
             elif isinstance(b, Text):
                 p.text(b.text, NOTE if b.note else BODY, colour="#333" if b.note else "#000", gap=5)
             elif isinstance(b, Table):

@@ -38,7 +38,10 @@ def _fig(rows: int = 1, cols: int = 1, height: float = 3.0, **kw):
 
 
 def _done(fig):
-    fig.tight_layout()
+    from matplotlib.layout_engine import ConstrainedLayoutEngine
+
+    if not isinstance(fig.get_layout_engine(), ConstrainedLayoutEngine):  # a figure-level legend needs the constrained layout
+        fig.tight_layout()
     return fig
 
 
@@ -152,21 +155,25 @@ def camera_control(df: pd.DataFrame):
 
 
 def jaw_closing(series: dict[str, pd.DataFrame]):
-    """Jaw position control: the measured G1 and the true jaw-to-object gap, for each generation."""
-    fig, axes = _fig(1, len(series), height=3.0)
-    for ax, (name, df) in zip(axes[0], series.items()):
+    """Jaw position control: the measured G1 and the true jaw-to-object gap, for each generation: the
+    whole approach above, its last 25 um (where contact is decided) below."""
+    fig, axes = _fig(2, len(series), height=5.2, layout="constrained", sharex="col", gridspec_kw={"height_ratios": [1, 1.3]})
+    for k, (name, df) in enumerate(series.items()):
+        whole, near = axes[0, k], axes[1, k]
         rows = df[df["stage"] == "jaw_position"]
         t = rows["t"] - rows["t"].iloc[0]
-        ax.plot(t, rows["measured.g1"] * UM, label="measured G1 = (G2 - Lo)/2")
-        ax.plot(t, (rows["true.jaw_gap"] - rows["true.object_length"]) / 2 * UM, "--", label="true (jaw gap - length)/2")
-        # The last 25 um, where contact is decided (the stage starts about 200 um away).
-        low = min(-1.0, float(np.nanmin((rows["true.jaw_gap"] - rows["true.object_length"]) / 2 * UM)) - 0.5)
-        ax.set_ylim(low, 25.0)
-        ax.axhline(0, color="k", lw=0.6)
-        ax.set_xlabel("time in the stage (s)")
-        ax.set_title(name)
+        true_gap = (rows["true.jaw_gap"] - rows["true.object_length"]) / 2 * UM
+        for ax in (whole, near):
+            ax.plot(t, rows["measured.g1"] * UM, label="measured G1 = (G2 - Lo)/2")
+            ax.plot(t, true_gap, "--", label="true (jaw gap - length)/2")
+            ax.axhline(0, color="k", lw=0.6)
+        near.set_ylim(min(-1.0, float(np.nanmin(true_gap)) - 0.5), 25.0)
+        near.set_xlabel("time in the stage (s)")
+        whole.set_title(name)
     axes[0, 0].set_ylabel("gap jaw to object (um)")
-    _legend_below(axes[0, 0], ncol=2)
+    axes[1, 0].set_ylabel("the last 25 um (um)")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=2, frameon=False)
     return _done(fig)
 
 
@@ -174,7 +181,7 @@ def jaw_closing(series: dict[str, pd.DataFrame]):
 def force_response(df: pd.DataFrame, reference: float, band: float = 0.02, sse: float = 0.005):
     """Force control and hold (Fig. 13): measured and true force, the reference and the 2 % settling band."""
     rows = df[df["stage"].isin(["force_control", "hold"])]
-    fig, axes = _fig(1, 2, height=3.2, gridspec_kw={"width_ratios": [1.4, 1]})
+    fig, axes = _fig(1, 2, height=4.0, layout="constrained", gridspec_kw={"width_ratios": [1.4, 1]})
     whole, zoom = axes[0]
     for ax in (whole, zoom):
         ax.plot(rows["t"], rows["measured.force"] * UN, label="measured (VBFM)")
@@ -193,8 +200,9 @@ def force_response(df: pd.DataFrame, reference: float, band: float = 0.02, sse: 
     _stage_spans(whole, rows)
     zoom.set_title("near the reference", pad=14)
     zoom.set_ylabel("force (uN)")
-    _legend_below(whole, ncol=2)
-    _legend_below(zoom, ncol=1)
+    # One legend for both panels, below them, clear of their axis labels.
+    handles, labels = zoom.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=3, frameon=False)
     return _done(fig)
 
 
@@ -319,36 +327,78 @@ def stability(result: dict):
 
 
 # -- sweeps ------------------------------------------------------------------------------------------
-def sweep_metrics(df: pd.DataFrame, x: str, metrics: list[str], group: list[str]):
-    """Each metric against swept parameter ``x``, one line per combination of ``group`` (mean over the rest, range as bars)."""
+FLAT = 1e-3  # a metric whose points all lie within this share of their mean is drawn as flat, not autoscaled
+
+
+def sweep_metrics(df: pd.DataFrame, x: str, metrics: list[str], group: list[str], bounds: dict[str, dict] | None = None):
+    """Each metric against swept parameter ``x``, one line per combination of ``group`` (mean over the rest, range as bars).
+
+    Lines that coincide are drawn with open markers over each other and counted in the panel; a metric
+    that varies by less than :data:`FLAT` of its value is drawn on a scale of +-1 % and said to be flat;
+    a metric with a bound in ``bounds`` (the paper's) shows it, and a panel with a point beyond it says so.
+    """
+    bounds = bounds or {}
     n = len(metrics)
     cols = 3 if n > 4 else max(n, 1)
     rows_n = int(np.ceil(n / cols))
     with style():
-        fig, axes = plt.subplots(rows_n, cols, figsize=(WIDTH, 1.9 * rows_n + 0.9), squeeze=False)
+        fig, axes = plt.subplots(rows_n, cols, figsize=(WIDTH, 2.1 * rows_n + 0.9), squeeze=False)
     keys = group or [None]
-    parts = df.groupby(group, dropna=False) if group else [("all runs", df)]
+    parts = list(df.groupby(group, dropna=False)) if group else [("all runs", df)]
     for k, metric in enumerate(metrics):
         ax = axes[k // cols, k % cols]
-        for name, part in parts:
+        drawn: list[tuple[np.ndarray, np.ndarray]] = []
+        coincide = 0
+        values = []
+        for c, (name, part) in enumerate(parts):
             agg = part.groupby(x)[metric].agg(["mean", "min", "max"]).reset_index().sort_values(x)
             label = ", ".join(str(v) for v in (name if isinstance(name, tuple) else (name,)))
             # Clipped at 0: the mean of equal values can round a hair outside them.
             low, high = np.clip(agg["mean"] - agg["min"], 0, None), np.clip(agg["max"] - agg["mean"], 0, None)
-            ax.errorbar(agg[x], agg["mean"], yerr=[low, high], fmt="o-", ms=3, capsize=2, label=label)
-        ax.set_title(_wrap_name(metric), fontsize=8)
+            xs, ys = agg[x].to_numpy(dtype=float), agg["mean"].to_numpy(dtype=float)
+            same = any(len(dx) == len(xs) and np.allclose(dx, xs) and np.allclose(dy, ys, rtol=1e-9, atol=0, equal_nan=True) for dx, dy in drawn)
+            coincide += same
+            style_kw = {"fmt": "o--", "ms": 6, "mfc": "none"} if same else {"fmt": "o-", "ms": 3}
+            ax.errorbar(xs, ys, yerr=[low, high], capsize=2, label=label, color=f"C{c % 10}", **style_kw)
+            drawn.append((xs, ys))
+            values.append(agg[["min", "max"]].to_numpy(dtype=float).ravel())
+        title = _wrap_name(metric)
+        notes = []
+        v = np.concatenate(values) if values else np.array([])
+        v = v[np.isfinite(v)]
+        if v.size and float(v.max() - v.min()) <= FLAT * max(float(np.abs(v).max()), 1e-300):
+            mid = 0.5 * (float(v.max()) + float(v.min()))
+            pad = max(0.01 * abs(mid), 1e-12)
+            ax.set_ylim(mid - pad, mid + pad)
+            notes.append(f"flat: within {FLAT * 100:g} % of {mid:.4g}")
+        if coincide:
+            notes.append(f"{coincide} line{'s' if coincide > 1 else ''} under another (open markers)")
+        bound = bounds.get(metric) or {}
+        beyond = False
+        for side, op in (("max", np.greater), ("min", np.less)):
+            if side in bound:
+                ax.axhline(bound[side], color="r", ls=":", lw=1.0, label="_bound")
+                beyond |= bool(v.size and np.any(op(v, bound[side])))
+        if bound and ("max" in bound or "min" in bound):
+            notes.append("beyond the paper's bound (red dots)" if beyond else "within the paper's bound (red dots)")
+        import textwrap
+
+        said = "\n".join(textwrap.wrap("; ".join(notes), 32)) if notes else ""
+        ax.set_title(title + ("\n" + said if said else ""), fontsize=8, color="r" if beyond else "k")
         ax.set_xlabel(_wrap_name(x))
         ax.xaxis.set_major_formatter(matplotlib.ticker.EngFormatter(sep=""))  # SI values as 20u, 35m: no "1e-5" offset
     for k in range(n, rows_n * cols):
         axes[k // cols, k % cols].axis("off")
     if group:
         handles, labels = axes[0, 0].get_legend_handles_labels()
+        pairs = [(h, lb) for h, lb in zip(handles, labels) if not lb.startswith("_")]
+        handles, labels = [h for h, _ in pairs], [lb for _, lb in pairs]
         # As many columns as fit the page: about 5 pt a character at 8 pt, and 30 pt for the marker.
         ncol = max(1, min(len(labels), int(WIDTH * 72 // (5.0 * max(len(lb) for lb in labels) + 30))))
         fig.legend(handles, labels, loc="lower center", ncol=ncol, frameon=False, title=", ".join(keys))
         legend_in = 0.25 + 0.17 * int(np.ceil(len(labels) / ncol))
-        fig.set_size_inches(WIDTH, 1.9 * rows_n + 0.5 + legend_in)
-        fig.tight_layout(rect=(0, legend_in / (1.9 * rows_n + 0.5 + legend_in), 1, 1))
+        fig.set_size_inches(WIDTH, 2.1 * rows_n + 0.5 + legend_in)
+        fig.tight_layout(rect=(0, legend_in / (2.1 * rows_n + 0.5 + legend_in), 1, 1))
     else:
         fig.tight_layout()
     return fig

@@ -1,0 +1,278 @@
+"""The README's measured numbers, written from what runs and benchmarks wrote: nothing copied by hand.
+
+    python -m mvsim.reporting.readme [--report reports/paper] [--benchmarks benchmarks/results] [--check] README.md
+
+Each block between ``<!-- mvsim:generated NAME -->`` and ``<!-- /mvsim:generated NAME -->`` is
+replaced by the table ``NAME`` made from the report's CSVs (``mvsim-reproduce``) or the
+benchmarks' JSON files (each benchmark's ``--json``). A block whose source is missing is left
+as it is, and said so. ``--check`` changes nothing and exits 1 if any block would change.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+import sys
+from pathlib import Path
+from typing import Callable
+
+import pandas as pd
+
+BLOCK = re.compile(r"(<!-- mvsim:generated (?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /mvsim:generated (?P=name) -->)", re.S)
+
+
+def fmt(value, digits: int = 3) -> str:
+    """A number to ``digits`` significant digits (a bool as yes/no, a missing value as -)."""
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "-"
+    if isinstance(value, (bool,)) or str(value) in ("True", "False"):
+        return "yes" if str(value) == "True" else "no"
+    if isinstance(value, (int, float)):
+        if value == 0:
+            return "0"
+        return f"{value:.{digits}g}"
+    return str(value)
+
+
+def markdown(headers: list[str], rows: list[list]) -> str:
+    lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
+    lines += ["| " + " | ".join(fmt(v) if not isinstance(v, str) else v for v in row) + " |" for row in rows]
+    return "\n".join(lines) + "\n"
+
+
+def _csv(report: Path, name: str) -> pd.DataFrame | None:
+    path = report / f"{name}.csv"
+    if not path.exists() or path.stat().st_size <= 1:
+        return None
+    df = pd.read_csv(path)
+    return None if list(df.columns) == ["note"] else df  # a table no run gave
+
+
+def _json(benchmarks: Path, name: str) -> dict | None:
+    path = benchmarks / f"{name}.json"
+    return json.loads(path.read_text()) if path.exists() else None
+
+
+# -- the blocks ------------------------------------------------------------------------------------
+def by_rate(report: Path, _: Path) -> str | None:
+    """The paper scenario at each sample rate: Tables 1, 3 and 4's new generation and the release."""
+    t1, t3, t4, rel = (_csv(report, n) for n in ("table1_gripper_position", "table3_jaw_position", "table4_force_control", "release"))
+    if t1 is None or t3 is None or t4 is None:
+        return None
+    t1 = t1[(t1["generation"] == "new")].set_index("sample_hz")
+    t3 = t3[t3["generation"] == "new"].set_index("sample_hz")
+    t4 = t4[t4["generation"] == "new"].set_index("sample_hz")
+    rel = rel[(rel["controller"] == "positional_pid") & (rel["gap method"] == "center_point")].drop_duplicates("sample_hz").set_index("sample_hz") if rel is not None else None
+    rows = []
+    for hz in sorted(set(t1.index) & set(t3.index) & set(t4.index)):
+        a, b, c = t1.loc[hz], t3.loc[hz], t4.loc[hz]
+        release = "-"
+        if rel is not None and hz in rel.index:
+            r = rel.loc[hz]
+            release = f"{fmt(r['release time [s]'])} s, {'stuck, ' if str(r['stuck to a tip']) == 'True' else ''}dragged {fmt(r['dragged [um]'])} um"
+        rows.append([int(hz), f"{fmt(a['mvsim_settling_time_x_s'])} / {fmt(a['mvsim_settling_time_y_s'])} s",
+                     f"{a['mvsim_steady_state_error_x_px']:.3f} / {a['mvsim_steady_state_error_y_px']:.3f} px",
+                     f"{fmt(b['mvsim_adjustment_time_s'])} s ({round(b['mvsim_adjustment_time_s'] * hz)} periods), {b['mvsim_contact_detection_gap_um']:+.2f} um, {fmt(b['mvsim_max_contact_force_uN'])} uN",
+                     f"{fmt(c['mvsim_settling_time_s'])} s", f"{fmt(c['mvsim_steady_state_error_pct'])} %", f"{fmt(c['mvsim_max_force_error_uN'])} uN",
+                     f"{fmt(c['mvsim_measured_position_resolution_um'])} um, {fmt(c['mvsim_measured_force_resolution_uN'])} uN", release])
+    return markdown(["sample_hz", "settling x / y", "SSE x / y", "jaw stage (time, true gap at its end, max force)", "force settling", "force SSE (hold)",
+                     "max VBFM error", "measured resolution", "release"], rows)
+
+
+def gripper_saturation(report: Path, _: Path) -> str | None:
+    """Why mvsim's Table 1 settles faster at higher rates: how long the stage ran at its speed limit."""
+    t1 = _csv(report, "table1_gripper_position")
+    if t1 is None:
+        return None
+    from mvsim.api import load
+
+    rows = []
+    for _, r in t1[(t1["generation"] == "new")].sort_values("sample_hz").iterrows():
+        run = load(r["run"])
+        df = run.to_pandas(units=False)
+        g = run.config.gripper
+        stage = df[df["stage"] == "gripper_position"]
+        vmax = g.stage.max_velocity
+        at_limit = (stage["command.vx"].abs() >= vmax * (1 - 1e-9)).sum() / run.config.sample_hz
+        travel = abs(stage["true.tips_x"].iloc[-1] - stage["true.tips_x"].iloc[0])
+        hz = int(r["sample_hz"])
+        rows.append([hz, f"{fmt(r['mvsim_settling_time_x_s'])} s ({round(r['mvsim_settling_time_x_s'] * hz)} periods)", f"{fmt(at_limit)} s",
+                     f"{fmt(travel * 1e3)} mm / {fmt(vmax * 1e3)} mm/s = {fmt(travel / vmax)} s"])
+    return markdown(["sample_hz", "settling x (incremental PID)", "x commanded at the speed limit", "the travel at the speed limit"], rows)
+
+
+def paper_tables(report: Path, _: Path) -> str | None:
+    """Each paper table's rows against the paper's numbers (the report's summary, one row per metric)."""
+    summary = _csv(report, "summary")
+    if summary is None:
+        return None
+    cols = list(summary.columns)
+    return markdown(cols, summary.astype(object).where(summary.notna(), None).values.tolist())
+
+
+def calibration(report: Path, _: Path) -> str | None:
+    cal = _csv(report, "calibration")
+    if cal is None:
+        return None
+    rows = [[r["source"], r["jaw velocity [um/s]"], r["zoom f [mm]"], f"{r['mvsim_slope_N_per_m']:.5f}", f"{r['mvsim_intercept_N']:.7f}", f"{r['mvsim_r2']:.6f}"] for _, r in cal.iterrows()]
+    return markdown(["source", "jaw velocity [um/s]", "zoom f [mm]", "slope [N/m] (Eq. 6: -2.7778)", "intercept [N] (Eq. 6: 0.0013889)", "R^2"], rows)
+
+
+def materials(report: Path, _: Path) -> str | None:
+    m = _csv(report, "materials")
+    if m is None:
+        return None
+    keep = ["material", "sample_hz", "k relaxed [N/m]", "k at once [N/m]", "calibration slope [N/m]", "calibration R^2", "max VBFM error, force control [uN]",
+            "settling [s]", "max VBFM error, hold [uN]", "steady-state error [%]", "stuck to tip"]
+    return markdown(keep, [[r[k] if k != "calibration R^2" else f"{r[k]:.4f}" for k in keep] for _, r in m.iterrows()])
+
+
+CONVERGENCE_KEYS = [("force_control.max_force_error_uN", "max VBFM error [uN]"), ("force_control.settling_time_s", "force settling [s]"),
+                    ("force_control.steady_state_error_pct", "force SSE [%]"), ("hold.max_force_error_uN", "hold VBFM error [uN]"),
+                    ("release.release_time_s", "release time [s]"), ("release.drag_um", "drag [um]")]
+
+
+def convergence(_: Path, benchmarks: Path) -> str | None:
+    """benchmarks/convergence.py --json: the default rung against the finest, per case."""
+    data = _json(benchmarks, "convergence")
+    if data is None:
+        return None
+    rows = []
+    for case, result in data.items():
+        d, f = result["rungs"]["defaults"], result["rungs"]["finest"]
+        rungs = len(result["rungs"]) - 1
+        rows.append([case.replace("Hz/", " Hz, "), f"{result['failures']} of {rungs * len(f)}"] + [f"{fmt(d.get(k), 5)} / {fmt(f.get(k), 5)}" for k, _ in CONVERGENCE_KEYS])
+    return markdown(["case", "values outside the tolerance"] + [f"{label}, default / finest" for _, label in CONVERGENCE_KEYS], rows)
+
+
+def physics(_: Path, benchmarks: Path) -> str | None:
+    """benchmarks/episode.py --json (default and microscope): the plant's CPU time per stepped period."""
+    rows = []
+    for name, label in (("episode", "ideal camera (default)"), ("episode_microscope", "microscope preset")):
+        r = _json(benchmarks, name)
+        if r is None:
+            continue
+        rows.append([label, r["repeats"], r["substeps_per_period"], f"{r['stepped_periods']} of {r['periods']}", f"{r['physics_cpu_ms_per_period']:.3f} ms",
+                     f"{r['cpu_real_time_factor_median']:.1f}x" if "cpu_real_time_factor_median" in r else "-"])
+    if not rows:
+        return None
+    return markdown(["episode", "repeats", "physics steps a period", "periods stepped", "physics CPU per stepped period (median)", "episode, CPU real-time factor"], rows)
+
+
+def episode(_: Path, benchmarks: Path) -> str | None:
+    """benchmarks/episode.py --json (default and microscope): each part per period against the floor."""
+    cases = [(label, r) for name, label in (("episode", "ideal camera (default)"), ("episode_microscope", "microscope preset")) if (r := _json(benchmarks, name)) is not None]
+    if not cases:
+        return None
+    rows = [["repeats"] + [str(r["repeats"]) for _, r in cases],
+            ["real-time factor, wall (median / worst)"] + [f"{r['real_time_factor_median']:.1f}x / {r['real_time_factor_worst']:.1f}x" for _, r in cases],
+            ["real-time factor, process CPU (median)"] + [f"{r['cpu_real_time_factor_median']:.1f}x" for _, r in cases],
+            ["floor's real-time factor"] + [f"{r['floor_real_time_factor_median']:.1f}x" for _, r in cases],
+            ["floor ratio, median (repeats)"] + [f"{r['floor_ratio']:.2f} ({min(r['floor_ratio_runs']):.2f}-{max(r['floor_ratio_runs']):.2f})" for _, r in cases],
+            ["physics CPU per stepped period"] + [f"{r['physics_cpu_ms_per_period']:.3f} ms ({r['stepped_periods']} of {r['periods']} periods)" for _, r in cases]]
+    for part in ("physics", "render", "vision", "control", "recording"):
+        cells = []
+        for _, r in cases:
+            e, f = r["cost_per_period_ms"].get(part), r["floor_cost_per_period_ms"].get(part)
+            cells.append(f"{e:.2f} ms" if f is None else f"{e:.2f} / {f:.2f} ms")
+        rows.append([f"{part}, episode / floor (wall)"] + cells)
+    rows.append(["noise, one frame"] + [f"{r['noise_ms_per_frame']:.2f} ms" if r["noise_ms_per_frame"] else "-" for _, r in cases])
+    rows.append(["images.mcap"] + [f"{r['files_bytes'].get('images.mcap', 0) / 1e6:.2f} MB" for _, r in cases])
+    return markdown([""] + [label for label, _ in cases], rows)
+
+
+def reproduce(report: Path, _: Path) -> str | None:
+    """mvsim-reproduce's own account (reproduce.json): runs, times, the report."""
+    path = report / "reproduce.json"
+    if not path.exists():
+        return None
+    r = json.loads(path.read_text())
+    rows = [[f"{r['runs']} ({r['paper_runs']} the paper's own experiments)", f"{r['jobs']} jobs on {r['cores']} cores", f"{r['runs_wall_s'] / 60:.1f} min",
+             f"{r['report_wall_s']:.0f} s, {r['pages']} pages, {r['figures']} figures", f"{r['wall_s'] / 60:.1f} min", f"{r['cpu_s'] / 60:.1f} min"]]
+    return markdown(["runs", "workers", "the runs (wall)", "the report (wall)", "total (wall)", "CPU time"], rows)
+
+
+def robustness(report: Path, _: Path) -> str | None:
+    """The robustness study per camera and actuators against blur and noise: completed / within bounds, over the angles, starts and seeds."""
+    rob = _csv(report, "robustness")
+    if rob is None:
+        return None
+    rob = rob.assign(done=rob["completed %"] * rob["runs"] / 100.0, ok=rob["within bounds %"] * rob["runs"] / 100.0)
+    names = {(0.0, 0.0): "none", (2.0, 0.0): "blur 2 px", (0.0, 10.0): "noise 10", (2.0, 10.0): "blur 2 + noise 10"}
+    rows = []
+    for (camera, actuator), part in rob.groupby(["camera", "actuator"], sort=True):
+        cells = []
+        for key in names:
+            cell = part[(part["blur_px"] == key[0]) & (part["noise"] == key[1])]
+            n = cell["runs"].sum()
+            cells.append(f"{100 * cell['done'].sum() / n:.0f} % / {100 * cell['ok'].sum() / n:.0f} %" if n else "-")
+        rows.append([f"{camera}, {actuator}", *cells])
+    total = rob["runs"].sum()
+    rows.append([f"all {total} runs", f"{100 * rob['done'].sum() / total:.0f} % / {100 * rob['ok'].sum() / total:.0f} %", "", "", ""])
+    return markdown(["camera, actuators", *names.values()], rows)
+
+
+def rankings(report: Path, _: Path) -> str | None:
+    """The controller rankings on the ideal and the realistic plant (experiment=realistic_controllers)."""
+    g, f = _csv(report, "ranking_gripper"), _csv(report, "ranking_force")
+    if g is None or f is None:
+        return None
+    out = markdown(["gripper controller", "ideal: settling, SSE, overshoot (rank)", "realistic (rank)"],
+                   [[r["controller"], f"{fmt(r['ideal: settling s'])} s, {r['ideal: SSE px']:.3f} px, {fmt(r['ideal: overshoot px'], 2)} px ({r['ideal: rank']})",
+                     f"{fmt(r['realistic: settling s'])} s, {r['realistic: SSE px']:.3f} px, {fmt(r['realistic: overshoot px'], 2)} px ({r['realistic: rank']})"]
+                    for _, r in g.sort_values("ideal: rank").iterrows()])
+    out += "\n" + markdown(["force controller", "ideal: settling, SSE, VBFM error (rank)", "realistic (rank)"],
+                            [[r["controller"], f"{fmt(r['ideal: settling s'])} s, {fmt(r['ideal: SSE %'])} %, {fmt(r['ideal: VBFM error uN'])} uN ({r['ideal: rank']})",
+                              f"{fmt(r['realistic: settling s'])} s, {fmt(r['realistic: SSE %'])} %, {fmt(r['realistic: VBFM error uN'])} uN ({r['realistic: rank']})"]
+                             for _, r in f.sort_values("ideal: rank").iterrows()])
+    return out
+
+
+BLOCKS: dict[str, Callable[[Path, Path], str | None]] = {
+    "reproduce": reproduce, "by-rate": by_rate, "gripper-saturation": gripper_saturation, "paper-tables": paper_tables, "calibration": calibration, "materials": materials,
+    "convergence": convergence, "physics": physics, "episode": episode, "robustness": robustness, "rankings": rankings,
+}
+
+
+def rewrite(text: str, report: Path, benchmarks: Path) -> tuple[str, list[str], list[str]]:
+    """The text with every block it can make replaced; the names replaced and those left."""
+    done, left = [], []
+
+    def sub(m: re.Match) -> str:
+        name = m.group("name")
+        make = BLOCKS.get(name)
+        body = make(report, benchmarks) if make is not None else None
+        if body is None:
+            left.append(name)
+            return m.group(0)
+        done.append(name)
+        return m.group(1) + body + m.group(4)
+
+    return BLOCK.sub(sub, text), done, left
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m mvsim.reporting.readme", description=__doc__.splitlines()[0])
+    parser.add_argument("readme", type=Path)
+    parser.add_argument("--report", type=Path, default=Path("reports/paper"))
+    parser.add_argument("--benchmarks", type=Path, default=Path("benchmarks/results"))
+    parser.add_argument("--check", action="store_true", help="exit 1 if a block would change; write nothing")
+    args = parser.parse_args(argv)
+    text = args.readme.read_text()
+    new, done, left = rewrite(text, args.report, args.benchmarks)
+    for name in left:
+        print(f"readme: block {name}: no source found (left as it is)", file=sys.stderr)
+    if args.check:
+        if new != text:
+            print("readme: generated blocks are stale", file=sys.stderr)
+            return 1
+        return 0
+    args.readme.write_text(new)
+    print(f"readme: wrote {', '.join(done) or 'nothing'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
