@@ -137,6 +137,12 @@ def test_an_invalid_value_shows_the_command_lines_message_at_its_field(page, app
     cli = run_mvsim("task=preview", "camera.zoom.focal_length=-0.001", f"hydra.run.dir={tmp_path}").stderr.strip().splitlines()[-1]
     message = cli.removeprefix("mvsim: error: ")
     assert message != cli
+    # The command line's message, its numbers in the field's unit (mm here, SI on the command line).
+    from mvsim.app import params as P
+
+    field = next(p for p in P.SCENE if p.key == "camera.zoom.focal_length")
+    message = P.in_field_units(field, message)
+    assert "(got -1 mm)" in message
     _field_message(page, "camera.zoom.focal_length").get_by_text(message, exact=True).wait_for()
     assert page.locator(".q-field--error").count() == 1  # that field alone
     page.locator(_id("field-camera.zoom.focal_length")).fill("35")
@@ -389,7 +395,7 @@ def test_invalid_input_is_said_in_the_fields_units_and_the_views_go_stale(page, 
     message.get_by_text("(got -5 um)").wait_for()
     assert "0.005" not in message.inner_text()
     page.wait_for_function("sel => document.querySelector(sel).getAttribute('data-stale') === 'true'", arg=_id("preview-image"))
-    assert page.locator(_id("fits")).inner_text().startswith("stale")
+    assert "stale: of the last valid input" in page.locator(_id("fits")).inner_text()
     page.locator(_id("field-gripper.jaw_gap")).fill("")
     message.get_by_text("needs a value in um").wait_for()
     # A decimal comma is a decimal point, not Hydra's list.
@@ -461,14 +467,15 @@ def test_playing_and_one_frame_are_two_modes_and_play_resumes(page, app, recorde
 
 
 def test_the_playback_tab_offers_the_runs_that_exist(page, app):
+    made = mvsim.run(["stop_after=gripper_position", "vbfm.calibration=paper"], out=app.root / "outputs" / "app" / "offered" / "run")
     page.goto(app.url + "/")
     page.locator(_id("tab-playback")).click()
     page.locator(_id("playback-refresh")).click()
     page.locator(_id("playback-runs")).click()
     # The app's own runs with frames (this module's runs wrote some below --out).
-    options = page.get_by_role("option")
-    options.first.wait_for()
-    assert options.count() >= 1
+    page.get_by_role("option", name="app/offered/run (completed)").wait_for()
+    page.get_by_role("option", name="app/offered/run (completed)").click()
+    _text_is(page, "playback-info", f"{made.recording().count()} frames, t = 0 to {made.to_pandas()['t [s]'].iloc[-1]:.2f} s")
 
 
 @pytest.mark.slow
@@ -511,5 +518,6 @@ def test_stopping_the_app_ends_every_process_it_started(browser, tmp_path):
     while alive() and time.monotonic() < deadline:
         time.sleep(0.2)
     assert not alive(), [Path(f"/proc/{p}/cmdline").read_bytes() for p in alive()]
-    assert "Traceback" not in (tmp_path / "app.log").read_text()
+    log_text = (tmp_path / "app.log").read_text()
+    assert "Traceback" not in log_text, log_text[-2500:]
     assert "Application shutdown failed" not in (tmp_path / "app.log").read_text()

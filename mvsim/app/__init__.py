@@ -73,5 +73,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"mvsim-app: serving on http://{args.host}:{args.port}/  (this machine only; Ctrl-C stops it)", flush=True)
     else:
         print(f"mvsim-app: serving on http://{args.host}:{args.port}/?token={token}  (off loopback: the token is needed; Ctrl-C stops it)", flush=True)
-    ui.run(host=args.host, port=args.port, reload=False, show=False, title="mvsim", show_welcome_message=False, reconnect_timeout=10.0)
+    try:
+        ui.run(host=args.host, port=args.port, reload=False, show=False, title="mvsim", show_welcome_message=False, reconnect_timeout=10.0)
+    except KeyboardInterrupt:
+        pass  # Ctrl-C: the shutdown handlers have stopped every job; one line, no traceback
+    print("mvsim-app: stopped", flush=True)
     return 0

@@ -159,7 +159,8 @@ class MainPage:
             ui.label("The gains follow the presets of each controller (10, 20, 30, 40 Hz, interpolated) "
                      "until you type one in.").classes("text-sm text-gray-600")
         with ui.row().classes("gap-6 items-start"):
-            for stage, group in zip(GAINS, self.groups[3:]):
+            controllers = {g.name: g for g in self.groups if g.name.startswith("controller/")}
+            for stage, group in ((s, controllers[f"controller/{s}"]) for s in GAINS):
                 with ui.card().classes("w-80"):
                     ui.label({"gripper": "Gripper position", "jaw": "Jaw position", "force": "Force control (and hold)"}[stage]).classes("text-lg font-bold")
                     view.group(group)

@@ -100,7 +100,8 @@ def _child(q, parent: int, body) -> None:
         except interrupt.Interrupted as exc:
             end = {"status": "interrupted", "reason": str(exc)}
     # A sweep's joblib workers and their resource trackers would idle on for minutes after it: end them with it.
-    end_processes(descendants(os.getpid()))
+    _end_joblib_workers()
+    end_processes(descendants(os.getpid()), grace=2.0)
     # The end must reach the page: a late Cancel no longer kills the process before the queue is flushed.
     for s in interrupt.SIGNALS:
         signal.signal(s, signal.SIG_IGN)
@@ -152,6 +153,12 @@ def _sweep_target(q, overrides: list[str], sweep_dir: str, report_dir: str, pare
         import mvsim
         from mvsim import cli
 
+        # The sweep's workers (and loky's resource tracker) write to this process's stderr: into a log
+        # beside the sweep, not the server's terminal, where a stopped sweep's trackers print tracebacks.
+        log = Path(sweep_dir).parent / f"{Path(sweep_dir).name}.worker.log"
+        log.parent.mkdir(parents=True, exist_ok=True)
+        with open(log, "a") as f:
+            os.dup2(f.fileno(), 2)
         said = io.StringIO()
         with contextlib.redirect_stderr(_Tee(sys.stderr, said)):
             code = cli.run_command(["-m", *overrides, f"hydra.sweep.dir={sweep_dir}"])
@@ -192,16 +199,28 @@ def shutdown(timeout: float = 10.0) -> None:
 
 
 def end_processes(pids: set[int], grace: float = 5.0) -> None:
-    """SIGTERM ``pids``, then SIGKILL those still there after ``grace`` s."""
-    for pid in pids:
-        _signal(pid, signal.SIGTERM)
-    deadline = time.monotonic() + grace
+    """Give ``pids`` ``grace`` s to end by themselves, then SIGTERM them, then SIGKILL what is left."""
     left = set(pids)
-    while left and time.monotonic() < deadline:
-        left = {pid for pid in left if _alive(pid)}
-        time.sleep(0.05)
-    for pid in left:
-        _signal(pid, signal.SIGKILL)
+    for sig in (None, signal.SIGTERM, signal.SIGKILL):
+        if sig is not None:
+            for pid in left:
+                _signal(pid, sig)
+        deadline = time.monotonic() + grace
+        while left and time.monotonic() < deadline:
+            left = {pid for pid in left if _alive(pid)}
+            time.sleep(0.05)
+        if not left:
+            return
+
+
+def _end_joblib_workers() -> None:
+    """Shut down this process's joblib (loky) workers, as a sweep run in it leaves them idling for minutes;
+    their resource tracker then ends by itself once nobody holds it."""
+    from joblib.externals.loky import reusable_executor
+
+    executor = getattr(reusable_executor, "_executor", None)
+    if executor is not None:
+        executor.shutdown(wait=True, kill_workers=True)
 
 
 def descendants(pid: int) -> set[int]:
