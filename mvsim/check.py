@@ -91,7 +91,8 @@ def check(root: Path, thresholds: dict[str, dict]) -> list[tuple[str, str, Any, 
     for info in runs.find([root]):
         name = str(info.path.relative_to(root.resolve())) if info.path.is_relative_to(root.resolve()) else str(info.path)
         name = name or "."
-        if info.metrics is None or info.status == "damaged":
+        told_failed = info.status == "failed" and (info.metrics or {}).get("completed") is not False  # status.json says so, metrics do not
+        if info.metrics is None or info.status == "damaged" or told_failed:
             # A damaged run's metrics are not judged: its files do not say it ran whole.
             rows.append((name, "run", info.status, f"finished ({info.reason})", False))
             continue

@@ -281,19 +281,22 @@ class Plant:
         bx, by, th = self._stage_pose
         c, s = math.cos(th), math.sin(th)
         cx, cy = self._centre
-        near = []
+        gaps, reaches = {}, {}
         for i, name in enumerate(_PARTS):
             ex, ey = ends[i + 1]
             world = [(ex + c * x - s * y, ey + s * x + c * y) for x, y in self._corners[name]]
             v_axis = vj if name != "plunger" else vp
             # Turning about the stage while the part moves out along its axis: the lever grows by that travel.
             lever = max(math.hypot(x - bx, y - by) for x, y in world) + v_axis * T
-            reach = (math.hypot(vx, vy) + w * lever + v_axis) * T + _REACH_MARGIN
-            if _distance_outside(cx, cy, world) - self._radius <= reach or self._contacts[name].bonded:
-                near.append(name)
-        # A part that touches can push the object, at its own speed, into the reach of another: once
-        # one is near, every part is solved (the cost is the contact periods' only).
-        return _PARTS if near else ()
+            reaches[name] = (math.hypot(vx, vy) + w * lever + v_axis) * T + _REACH_MARGIN
+            gaps[name] = -math.inf if self._contacts[name].bonded else _distance_outside(cx, cy, world) - self._radius
+        near = [name for name in _PARTS if gaps[name] <= reaches[name]]
+        if not near:
+            return ()
+        # A part that touches can push the object, no faster than itself, into the reach of another:
+        # every part within its own reach plus the farthest the near ones can carry the object.
+        carried = max(reaches[name] for name in near)
+        return tuple(name for name in _PARTS if gaps[name] <= reaches[name] + carried)
 
     def _limited(self, velocity: list[float], gap: float, pos: float) -> tuple[float, ...]:
         """Axis velocities in internal units, a jaw stopping on the axis and fully open, the plunger at its ends."""

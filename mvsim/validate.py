@@ -80,6 +80,7 @@ MIN_DENSITY, MAX_DENSITY = 1.0, 3e4  # kg/m^3: a foam to the densest metals
 MAX_FORCE = 1.0  # N (reference force, substrate friction)
 MAX_WORK_OF_ADHESION = 10.0  # J/m^2, far above any surface's (~0.1)
 ADHESION_MODELS = ("jkr", "dmt")
+MIN_ADHESION_RANGE = 0.3e-9  # m: no cohesive zone is shorter than the van der Waals cutoff, ~0.2-0.4 nm
 MAX_ADHESION_RANGE = 1e-3  # m
 MAX_FRICTION = 10.0  # Coulomb coefficient
 MAX_RELAXATION_TIME = 1.0  # s, Kelvin-Voigt retardation
@@ -305,7 +306,7 @@ def _object_keys(cfg: Config) -> None:
     if a.tip_radius is not None:
         _bounded("object.adhesion.tip_radius", a.tip_radius, MIN_SIZE, MAX_SIZE, "m")
     _bounded("object.adhesion.edge_radius", a.edge_radius, MIN_SIZE, MAX_SIZE, "m")
-    _positive("object.adhesion.range", a.range, MAX_ADHESION_RANGE, "m")
+    _bounded("object.adhesion.range", a.range, MIN_ADHESION_RANGE, MAX_ADHESION_RANGE, "m")
     _finite("object.adhesion.variation", a.variation)
     if not 0 <= a.variation < 1:
         raise ConfigError("object.adhesion.variation", f"must be >= 0 and < 1 (got {a.variation!r})")
@@ -710,10 +711,10 @@ def _integration(cfg: Config) -> None:
              "object.viscoelastic.relaxation_time": obj.viscoelastic.relaxation_time if obj.viscoelastic.stiffness > 0 else 0.0}
     times.update({f"gripper.{a}.time_constant": getattr(grip, a).time_constant for a in ("stage", "jaws", "plunger")})
     name, shortest = min(((n, t) for n, t in times.items() if t > 0.0), key=lambda nt: nt[1])
-    if mode > MAX_INERTIAL_SHARE * shortest:
-        how = "its inertial pole acts over" if overdamped else "it rings (sqrt(m / 4k)) over"
-        raise ConfigError("object.density", f"the object's mass ({m:.3g} kg from object.density and object.diameter): {how} {mode:.3g} s, "
-                          f"more than {MAX_INERTIAL_SHARE:g} of {name} ({shortest:.3g} s): the massless model would drop it")
+    how = "its inertial pole acts over" if overdamped else "it rings (sqrt(m / 4k)) over"
+    why = (f"the object's mass ({m:.3g} kg from object.density and object.diameter) on its stiffness: {how} {mode:.3g} s, "
+           f"more than {MAX_INERTIAL_SHARE:g} of {name} ({shortest:.3g} s): the massless model would drop it")
+    _require(cfg, mode <= MAX_INERTIAL_SHARE * shortest, {k: why for k in ("object.density", "object.stiffness", "object.diameter", "object.relaxation_time", "sample_hz")})
 
 
 def validate(cfg: Config, closed_loop: bool = True) -> None:

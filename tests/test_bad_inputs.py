@@ -181,7 +181,8 @@ CONFIG_CASES = [
     ("object.relaxation_time=-1", "object.relaxation_time"),
     ("object.relaxation_time=100", "object.relaxation_time"),
     # the massless object's inertia would act on a time scale the run resolves
-    ("object.relaxation_time=1e-5", "object.density"),
+    ("object.relaxation_time=1e-5", "object.relaxation_time"),
+    ("object.density=30000 object.diameter=2e-3 object.relaxation_time=0", "object.density"),
     ("object.density=0", "object.density"),
     ("object.density=1e6", "object.density"),
     ("object.viscoelastic.stiffness=-1", "object.viscoelastic.stiffness"),
