@@ -50,3 +50,23 @@ def test_playback_with_the_overlay_writes_a_frame_of_its_own(tmp_path):
     plain = (run / "frame_2.png").read_bytes()
     assert subprocess.run([str(playback), str(run), "--frame", "2", "--overlay"], capture_output=True, timeout=120).returncode == 0
     assert (run / "frame_2_overlay.png").exists() and (run / "frame_2.png").read_bytes() == plain
+
+
+def test_the_progress_bar_counts_the_episodes_periods_not_the_calibrations(monkeypatch):
+    import io
+
+    from mvsim import cli, tasks
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    monkeypatch.setattr(cli.sys, "stderr", Terminal())
+    tracker = tasks.Progress()
+    bar = cli._progress_bar(tracker)
+    for k in range(58):
+        tracker.listener(k / 30, "calibration: jaw_position")
+    for k in range(161):
+        tracker.listener(k / 30, "gripper_position" if k < 16 else "force_control")
+    assert bar.n == 161  # was 219: the calibration's 58 periods counted too
+    bar.close()
