@@ -40,9 +40,8 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-@pytest.fixture(scope="module")
-def app(tmp_path_factory):
-    root = tmp_path_factory.mktemp("app")
+def _start_app(root: Path):
+    """``mvsim-app`` as its own command on a free port, its folders and log below ``root``, once it answers."""
     port = _free_port()
     log = open(root / "app.log", "w")
     # NiceGUI takes a process with PYTEST_CURRENT_TEST for its own test harness: the app is a plain command here.
@@ -54,11 +53,17 @@ def app(tmp_path_factory):
     while True:
         try:
             urllib.request.urlopen(url + "/preview", timeout=2).read()
-            break
+            return proc, url, port, log
         except OSError:
             if proc.poll() is not None or time.monotonic() > deadline:
                 pytest.fail(f"mvsim-app did not start: {(root / 'app.log').read_text()}")
             time.sleep(0.3)
+
+
+@pytest.fixture(scope="module")
+def app(tmp_path_factory):
+    root = tmp_path_factory.mktemp("app")
+    proc, url, port, log = _start_app(root)
     yield SimpleNamespace(url=url, root=root, log=root / "app.log", port=port)
     proc.terminate()
     try:
@@ -483,21 +488,8 @@ def test_stopping_the_app_ends_every_process_it_started(browser, tmp_path):
     """A sweep's joblib workers and their resource trackers end with the app (they were left idling)."""
     from mvsim.app.worker import descendants
 
-    port = _free_port()
-    env = {k: v for k, v in os.environ.items() if k != "PYTEST_CURRENT_TEST"}
-    log = open(tmp_path / "app.log", "w")
-    proc = subprocess.Popen([sys.executable, "-m", "mvsim.app", "--port", str(port), "--out", str(tmp_path / "outputs"), "--reports", str(tmp_path / "reports"),
-                             "--configs", str(tmp_path / "configs")], stdout=log, stderr=subprocess.STDOUT, cwd=tmp_path, env=env)
-    url = f"http://127.0.0.1:{port}"
+    proc, url, _, log = _start_app(tmp_path)
     try:
-        deadline = time.monotonic() + 60
-        while True:
-            try:
-                urllib.request.urlopen(url + "/sweeps", timeout=2).read()
-                break
-            except OSError:
-                assert proc.poll() is None and time.monotonic() < deadline, (tmp_path / "app.log").read_text()
-                time.sleep(0.3)
         page = browser.new_page()
         page.goto(url + "/sweeps")
         page.locator(f'{_id("experiments")} tr:has(td:text-is("robustness")) .q-checkbox').click()  # long: stopped early
