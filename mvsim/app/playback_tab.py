@@ -103,9 +103,10 @@ class PlaybackTab:
         except (OSError, ValueError, KeyError) as exc:  # a damaged recording: said, never "reading" for ever
             self.recording, self.info.text = None, f"cannot be read ({type(exc).__name__}: {exc})"
             return
-        status = mvsim.load(run_dir).status
+        run_info = mvsim.load(run_dir)  # read once: its status and reason
+        status = run_info.status
         if status == "damaged":
-            self.info.text = f"damaged: {mvsim.load(run_dir).reason}; "
+            self.info.text = f"damaged: {run_info.reason}; "
         state = self.recording.state
         span = f", t = 0 to {state['t'].iloc[-1]:.2f} s" if "t" in state and len(state) else ""
         self.info.text = (self.info.text if status == "damaged" else "") + f"{self.count} frames{span}"
