@@ -252,6 +252,35 @@ def test_cancel_stops_a_run_and_it_says_interrupted(page, app):
     assert page.locator(_id("lamp-release")).get_attribute("data-state") == "idle"
 
 
+def test_the_live_frame_shows_the_latest_picture_without_a_spinner(page, app):
+    """Issue 23: the live frame was a loading spinner most of a run (a picture in 8 of 35 samples)."""
+    page.goto(app.url + "/")
+    page.locator(_id("field-vbfm.calibration")).fill("paper")
+    page.locator(_id("tab-force")).click()
+    page.locator(_id("field-hold.duration")).fill("30")
+    page.locator(_id("tab-simulation")).click()
+    page.get_by_text("hold.duration=30.0").wait_for()
+    page.locator(_id("run")).click()
+    page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('running: hold')", arg=_id("status"), timeout=RUN_TIMEOUT_MS)
+    # A spinner that can be seen (with no-spinner Quasar's loading overlay over a new source is empty).
+    # Quasar keeps the shown picture while it decodes the next one: a sample sees a picture if any of its images is one.
+    look = """sel => { const e = document.querySelector(sel); const imgs = [...e.querySelectorAll('img')];
+        const img = imgs.find(i => i.complete && i.naturalWidth > 0 && getComputedStyle(i).opacity > 0.1);
+        const seen = x => getComputedStyle(x).display !== 'none' && Number(getComputedStyle(x).opacity) > 0.1;
+        return {spinner: [...e.querySelectorAll('.q-spinner')].some(seen) || [...e.querySelectorAll('.q-img__loading')].some(x => seen(x) && x.children.length > 0),
+                picture: !!img && img.src.startsWith('data:image/jpeg'), images: imgs.length,
+                src: img ? img.src.length + ':' + img.src.slice(200, 264) : ''}; }"""
+    samples = []
+    for _ in range(30):
+        samples.append(page.evaluate(look, _id("live-frame")))
+        page.wait_for_timeout(200)
+    page.locator(_id("cancel")).click()
+    page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('interrupted')", arg=_id("status"), timeout=60_000)
+    assert not any(s["spinner"] for s in samples), samples
+    assert sum(s["picture"] for s in samples) == len(samples), samples  # a picture in every sample
+    assert len({s["src"] for s in samples}) >= 5, samples  # and it moves on: the latest frame, not the first
+
+
 @pytest.fixture(scope="module")
 def recorded(tmp_path_factory):
     return mvsim.run(["stop_after=gripper_position", "vbfm.calibration=paper"], out=tmp_path_factory.mktemp("recorded") / "run")

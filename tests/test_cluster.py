@@ -473,7 +473,7 @@ def test_slurm_ctrl_c_cancels_the_jobs_the_sweep_submitted(mvsim_cmd, tmp_path):
         pytest.skip("no SLURM cluster with accounting (sinfo, sacct) here")
     argv, env = mvsim_cmd
     proc = subprocess.Popen(
-        [*argv, "-m", "hydra/launcher=submitit_slurm", "record.images=none", "hold.duration=60,60", "stop_after=hold", f"hydra.sweep.dir={tmp_path}",
+        [*argv, "-m", "hydra/launcher=submitit_slurm", "record.images=none", "hold.duration=600,600", "stop_after=hold", f"hydra.sweep.dir={tmp_path}",
          "hydra.launcher.timeout_min=5", "hydra.launcher.cpus_per_task=1", "hydra.launcher.array_parallelism=1"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
     )
@@ -486,6 +486,11 @@ def test_slurm_ctrl_c_cancels_the_jobs_the_sweep_submitted(mvsim_cmd, tmp_path):
     assert "Traceback" not in err
     assert f"mvsim: cancelled 2 SLURM jobs of the sweep: {job}_0 {job}_1" in err, err
     wait_until(lambda: subprocess.run(["squeue", "-h", "-j", job], capture_output=True, text=True).stdout.strip() == "", what="the jobs gone from the queue")
+    # Cancelled, not finished: a 600 s hold (about 25 s of CPU) outlasts the cancel, so only scancel ends the jobs early.
+    states = subprocess.run(["sacct", "-n", "-X", "-P", "-j", job, "-o", "JobID,State"], capture_output=True, text=True, check=True).stdout.splitlines()
+    assert states and all("|CANCELLED" in s for s in states), states
+    assert (rundir.read_status(tmp_path / "0") or {}).get("status") != "completed"
+    assert rundir.read_status(tmp_path / "1") is None  # the pending task never started
 
 
 @pytest.mark.slow
