@@ -26,8 +26,8 @@ from pathlib import Path
 
 from hydra import compose, initialize_config_module
 
-from mvsim.cli import build_config
-from mvsim.tasks import Progress, run_episode
+from mvsim.runner.configure import build_config
+from mvsim.runner.tasks import Progress, run_episode
 
 PRESETS = {"default": [], "microscope": ["camera=microscope"], "piezo": ["actuator=piezo", "controller/force=improved_pid_piezo"]}
 RUNGS = (2, 4, 8)  # each knob's resolution multiplied by these

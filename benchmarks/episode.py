@@ -39,12 +39,12 @@ import numpy as np
 from hydra import compose, initialize_config_module
 from mcap.writer import CompressionType, Writer
 
-from mvsim import vbfm
-from mvsim.cli import build_config
-from mvsim.episode import Loop, episode_stages
-from mvsim.plant import LENGTH, Plant, body_origins
-from mvsim.recorder import Recorder, image_policy
-from mvsim.sensor import illumination_map
+from mvsim.vision import vbfm
+from mvsim.runner.configure import build_config
+from mvsim.control.episode import Loop, episode_stages
+from mvsim.sim.plant import LENGTH, Plant, body_origins
+from mvsim.data.recorder import Recorder, image_policy
+from mvsim.imaging.sensor import illumination_map
 
 PARTS = ("physics", "render", "vision", "control", "recording")
 COST: dict[str, float] = defaultdict(float)

@@ -22,10 +22,10 @@ from pathlib import Path
 
 from hydra import compose, initialize_config_module
 
-from mvsim import vbfm
-from mvsim.cli import build_config
-from mvsim.episode import Loop, episode_stages
-from mvsim.recorder import Recorder, image_policy
+from mvsim.vision import vbfm
+from mvsim.runner.configure import build_config
+from mvsim.control.episode import Loop, episode_stages
+from mvsim.data.recorder import Recorder, image_policy
 
 
 def periods(cfg) -> list[tuple[str, float]]:

@@ -11,10 +11,10 @@ from __future__ import annotations
 import argparse
 import time
 
-from mvsim.config import Config
-from mvsim.geometry import aligned_pose
-from mvsim.plant import Command, Plant
-from mvsim.seeding import component_rng
+from mvsim.schema import Config
+from mvsim.sim.geometry import aligned_pose
+from mvsim.sim.plant import Command, Plant
+from mvsim.schema.seeding import component_rng
 
 
 def _per_period(plant: Plant, command: Command, periods: int) -> float:

@@ -10,11 +10,11 @@ import time
 
 import numpy as np
 
-from mvsim.config import Config
-from mvsim.geometry import aligned_pose, initial_scene
-from mvsim.preview import cameras
-from mvsim.render import Renderer
-from mvsim.scene import Scene, Shape
+from mvsim.schema import Config
+from mvsim.sim.geometry import aligned_pose, initial_scene
+from mvsim.runner.preview import cameras
+from mvsim.imaging.render import Renderer
+from mvsim.sim.scene import Scene, Shape
 
 
 def main() -> None:

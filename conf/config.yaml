@@ -30,9 +30,9 @@ hydra:
   sweep:
     dir: outputs/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S.%f}-${mvsim_uid:}
     subdir: ${hydra.job.num}
-  # Claims run directories and writes sweep manifests (mvsim/sweep.py); the only callback allowed.
+  # Claims run directories and writes sweep manifests (mvsim/runner/sweep.py); the only callback allowed.
   callbacks:
     run_directories:
-      _target_: mvsim.sweep.RunDirectories
+      _target_: mvsim.runner.sweep.RunDirectories
   job:
     chdir: false

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 from hydra import compose, initialize_config_module
 
-from mvsim.cli import build_config
+from mvsim.runner.configure import build_config
 
 
 @pytest.fixture(autouse=True)

@@ -1,4 +1,4 @@
-"""The actuator models of mvsim.actuators: ideal velocity sources and piezo axes."""
+"""The actuator models of mvsim.sim.actuators: ideal velocity sources and piezo axes."""
 
 import math
 
@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from omegaconf import OmegaConf
 
-from mvsim.actuators import MODELS, SNAP, IdealAxes, MixedAxes, PiezoAxes, PiezoAxis, bouc_wen, make_axes, piezo_reach
-from mvsim.config import ActuatorConfig, Config, CreepConfig, GripperConfig, HysteresisConfig, PiezoConfig
-from mvsim.plant import Command, Plant
-from mvsim.seeding import component_rng
+from mvsim.sim.actuators import MODELS, SNAP, IdealAxes, MixedAxes, PiezoAxes, PiezoAxis, bouc_wen, make_axes, piezo_reach
+from mvsim.schema import ActuatorConfig, Config, CreepConfig, GripperConfig, HysteresisConfig, PiezoConfig
+from mvsim.sim.plant import Command, Plant
+from mvsim.schema.seeding import component_rng
 
 from test_plant import aligned_config
 

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import mvsim
-from mvsim.config import ConfigError
+from mvsim.schema import ConfigError
 
 from conftest import MVSIM, run_mvsim
 

@@ -8,11 +8,12 @@ import pytest
 from omegaconf import OmegaConf
 
 import mvsim
-from mvsim import api, vbfm
+from mvsim.runner import configure as api
+from mvsim.vision import vbfm
 from mvsim.app import params as P
 from mvsim.app.worker import Job
-from mvsim.config import ConfigError
-from mvsim.recorder import image_file, read_frames
+from mvsim.schema import ConfigError
+from mvsim.data.recorder import image_file, read_frames
 
 from conftest import run_mvsim
 
@@ -218,7 +219,7 @@ def test_runs_in_workers_are_ordinary_run_directories_and_independent(tmp_path):
     a, b = (mvsim.load(j.out).to_pandas() for j in jobs)
     assert a.equals(b)
     assert ends[0].t == a["t [s]"].iloc[-1]  # the page is left with the run's last period
-    from mvsim.playback import main as playback
+    from mvsim.data.playback import main as playback
 
     assert playback([str(jobs[0].out), "--frame", "2", "--out", str(tmp_path / "f.png")]) == 0
 

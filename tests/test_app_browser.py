@@ -24,7 +24,7 @@ import numpy as np
 import pytest
 
 import mvsim
-from mvsim import vbfm
+from mvsim.vision import vbfm
 
 from conftest import run_mvsim
 

@@ -20,9 +20,13 @@ import pytest
 import yaml
 from omegaconf import DictConfig, OmegaConf
 
-from mvsim import check, playback, reporting as report, vbfm
-from mvsim.cli import _one_line, run_command
-from mvsim.config import Config
+from mvsim.runner import check
+from mvsim.data import playback
+from mvsim import reporting as report
+from mvsim.vision import vbfm
+from mvsim.runner.configure import _one_line
+from mvsim.runner.cli import run_command
+from mvsim.schema import Config
 
 CAL = "vbfm.calibration={inputs}/cal"
 DIR = "--config-dir {inputs}/conf"
@@ -145,7 +149,7 @@ CONFIG_CASES = [
     ("gripper.jaws.time_constant=-1e-3", "gripper.jaws.time_constant"),
     ("gripper.plunger.max_velocity=0", "gripper.plunger.max_velocity"),
     ("gripper.plunger.time_constant=20", "gripper.plunger.time_constant"),
-    # -- actuator models (mvsim.actuators): every piezo key is checked, whatever the model
+    # -- actuator models (mvsim.sim.actuators): every piezo key is checked, whatever the model
     ("gripper.jaws.model=pzt", "gripper.jaws.model"),
     ("gripper.jaws.piezo.stroke=0", "gripper.jaws.piezo.stroke"),
     ("gripper.rotation.piezo.stroke=10", "gripper.rotation.piezo.stroke"),
@@ -236,7 +240,7 @@ CONFIG_CASES = [
     # -- task
     ("task.name=foo", "task.name"),
     ("task=nothing", "task"),
-    # -- scene and vision: grey levels in the order mvsim.vision relies on
+    # -- scene and vision: grey levels in the order mvsim.vision.pipeline relies on
     ("scene.background=300", "scene.background"),
     ("scene.background=150", "scene.background"),
     ("scene.object=300", "scene.object"),
@@ -410,7 +414,7 @@ COMMAND_CASES = [
     (f"{DIR} experiment=bad_presets", "controller.jaw.presets"),
 ]
 
-# Found by this table and fixed in mvsim.cli and mvsim.guard: broken YAML, an override of the wrong kind, a key inside a preset.
+# Found by this table and fixed in mvsim.runner.cli and mvsim.runner.guard: broken YAML, an override of the wrong kind, a key inside a preset.
 KNOWN = [
     pytest.param(f"{DIR} experiment=bad_yaml", "bad_yaml.yaml: line 4"),
     pytest.param(f"{DIR} experiment=tab", "tab.yaml: line 3"),
@@ -602,7 +606,7 @@ def test_a_good_calibration_file_loads(tmp_path):
 
 
 def test_the_calibration_message_names_the_file_and_the_field(inputs, config):
-    from mvsim.config import ConfigError
+    from mvsim.schema import ConfigError
 
     path = inputs / "cal" / "slope_positive.json"
     with pytest.raises(ConfigError) as info:

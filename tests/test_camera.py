@@ -1,10 +1,10 @@
 import numpy as np
 import pytest
 
-from mvsim.camera import Camera
-from mvsim.config import CameraConfig
-from mvsim.geometry import plane_z
-from mvsim.config import GripperConfig
+from mvsim.imaging.camera import Camera
+from mvsim.schema import CameraConfig
+from mvsim.sim.geometry import plane_z
+from mvsim.schema import GripperConfig
 
 
 @pytest.fixture

@@ -55,7 +55,7 @@ def test_playback_with_the_overlay_writes_a_frame_of_its_own(tmp_path):
 def test_the_progress_bar_counts_the_episodes_periods_not_the_calibrations(monkeypatch):
     import io
 
-    from mvsim import cli, tasks
+    from mvsim.runner import execute as cli, tasks
 
     class Terminal(io.StringIO):
         def isatty(self):

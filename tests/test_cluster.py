@@ -27,8 +27,9 @@ from hydra.core.utils import JobReturn, JobStatus
 from hydra_plugins.hydra_submitit_launcher.config import LocalQueueConf, SlurmQueueConf
 from omegaconf import OmegaConf
 
-from mvsim import guard, launchers, rundir
-from mvsim.launchers import FailedJob, LocalConf, SlurmConf, collect
+from mvsim.runner import guard, launchers
+from mvsim.data import rundir
+from mvsim.runner.launchers import FailedJob, LocalConf, SlurmConf, collect
 
 from conftest import MVSIM, wait_until
 

@@ -1,4 +1,4 @@
-"""The sweep's config loader (mvsim.composition) composes exactly what Hydra composes."""
+"""The sweep's config loader (mvsim.runner.composition) composes exactly what Hydra composes."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ from hydra._internal.utils import create_config_search_path
 from hydra.types import RunMode
 from omegaconf import OmegaConf
 
-import mvsim.cli  # noqa: F401  (registers the schema)
-from mvsim import composition
+import mvsim.runner.cli  # noqa: F401  (registers the schema)
+from mvsim.runner import composition
 
 # One after another, so that later ones meet what earlier ones left in the caches: the same
 # groups with other values, other groups, additions and deletions, an experiment, hydra's own.

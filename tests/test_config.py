@@ -1,7 +1,7 @@
 import pytest
 from omegaconf import OmegaConf
 
-from mvsim.config import Config, ConfigError, GapMethod, Stage
+from mvsim.schema import Config, ConfigError, GapMethod, Stage
 
 from conftest import run_mvsim
 

@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 from mcap.reader import make_reader
 
-from mvsim import vbfm
-from mvsim.episode import Loop, episode_stages
-from mvsim.plant import snapshot
-from mvsim.recorder import Memory, read_frames, read_metadata, read_state
-from mvsim.scene import Scene
-from mvsim.tasks import calibrate
+from mvsim.vision import vbfm
+from mvsim.control.episode import Loop, episode_stages
+from mvsim.sim.plant import snapshot
+from mvsim.data.recorder import Memory, read_frames, read_metadata, read_state
+from mvsim.sim.scene import Scene
+from mvsim.runner.tasks import calibrate
 
 from conftest import MVSIM, run_mvsim
 

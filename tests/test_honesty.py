@@ -8,13 +8,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from mvsim import vbfm
-from mvsim.episode import Loop, episode_stages
-from mvsim.plant import Plant, snapshot
-from mvsim.recorder import Memory, to_frame
-from mvsim.render import Renderer
-from mvsim.scene import Scene, Shape
-from mvsim.seeding import component_rng
+from mvsim.vision import vbfm
+from mvsim.control.episode import Loop, episode_stages
+from mvsim.sim.plant import Plant, snapshot
+from mvsim.data.recorder import Memory, to_frame
+from mvsim.imaging.render import Renderer
+from mvsim.sim.scene import Scene, Shape
+from mvsim.schema.seeding import component_rng
 
 # A fixed VBFM line: the automatic calibration pairs the truth with the images by design.
 FIXED = ["vbfm.calibration=paper", "hold.duration=0.5"]
@@ -106,7 +106,7 @@ def _probe(cfg, stage_name: str, moves: dict[str, tuple[float, float]], at: int 
 
 
 def target_stage(name):
-    from mvsim.config import Stage
+    from mvsim.schema import Stage
 
     return Stage[name]
 

@@ -13,8 +13,8 @@ from pathlib import Path
 import pytest
 
 import mvsim
-from mvsim import runs
-from mvsim.recorder import scan_state
+from mvsim.data import runs
+from mvsim.data.recorder import scan_state
 from mvsim.reporting import build
 
 from conftest import MVSIM, run_mvsim, wait_until
@@ -61,7 +61,7 @@ def test_two_runs_in_one_explicit_directory_one_runs_the_other_is_refused(tmp_pa
     assert codes == [0, 2], results
     refused = next(err for code, err in results if code == 2)
     assert len(refused.strip().splitlines()) == 1 and "hydra.run.dir" in refused and "Traceback" not in refused
-    from mvsim.recorder import read_metadata
+    from mvsim.data.recorder import read_metadata
 
     # Everything in the directory is the winner's: Hydra's saved config, the recording, the status.
     seed = runs.inspect(run_dir).cfg.seed
@@ -155,7 +155,7 @@ def _killed_at(run_dir: Path, t_kill: float) -> subprocess.CompletedProcess:
     code = (
         "import os, signal, sys\n"
         "from mvsim import recorder\n"
-        "from mvsim.cli import run_command\n"
+        "from mvsim.runner.cli import run_command\n"
         "real = recorder.Recorder.state\n"
         "def state(self, record):\n"
         "    real(self, record)\n"
@@ -286,7 +286,7 @@ BREAKAGES = {
 
 @pytest.mark.parametrize("breakage", sorted(BREAKAGES))
 def test_every_reader_survives_a_broken_run(good_run, tmp_path, breakage):
-    from mvsim import check
+    from mvsim.runner import check
 
     root = tmp_path / "runs"
     shutil.copytree(good_run, root / "good")
@@ -436,8 +436,8 @@ def test_a_write_error_inside_the_recorder_is_one_line(tmp_path, monkeypatch, ca
     """Without a tmpfs: the recorder's real write call raises ENOSPC part-way through the run."""
     import errno
 
-    from mvsim import recorder
-    from mvsim.cli import run_command
+    from mvsim.data import recorder
+    from mvsim.runner.cli import run_command
 
     calls = {"n": 0}
     real = recorder.Writer.add_message
@@ -512,7 +512,7 @@ def test_run_configs_are_read_as_omegaconf_reads_them(tmp_path):
     import yaml
     from omegaconf import OmegaConf
 
-    from mvsim.runs import read_yaml_config
+    from mvsim.data.runs import read_yaml_config
 
     text = "a: 1e-05\nb: 5.0e-06\nc: 2026-12-14\nd: [1, 2.5, .inf]\ne: {f: null, g: 'x: y', h: true}\ni: 10\n"
     path = tmp_path / "config.yaml"
@@ -534,7 +534,7 @@ def test_a_run_config_read_without_omegaconf_is_the_one_omegaconf_merges(compose
     plainly accept goes to OmegaConf, which judges it: an unknown key or a wrong type is a broken config."""
     from omegaconf import OmegaConf
 
-    from mvsim import runs
+    from mvsim.data import runs
 
     cfg = compose_cfg(*overrides)
     path = tmp_path / ".hydra" / "config.yaml"

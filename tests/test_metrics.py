@@ -7,8 +7,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from mvsim import metrics as M
-from mvsim import vbfm
+from mvsim.control import metrics as M
+from mvsim.vision import vbfm
 
 
 def _second_order(zeta: float, wn: float, t: np.ndarray) -> np.ndarray:

@@ -6,14 +6,14 @@ import math
 import numpy as np
 import pytest
 
-from mvsim.camera import Camera
-from mvsim.config import FaultsConfig, IlluminationConfig, SensorConfig
-from mvsim.faults import Faults
-from mvsim.geometry import aligned_pose, initial_scene, plane_z, rectangle
-from mvsim.render import Renderer
-from mvsim.sensor import illumination_map
-from mvsim.scene import Scene, Shape
-from mvsim.vision import Vision
+from mvsim.imaging.camera import Camera
+from mvsim.schema import FaultsConfig, IlluminationConfig, SensorConfig
+from mvsim.sim.faults import Faults
+from mvsim.sim.geometry import aligned_pose, initial_scene, plane_z, rectangle
+from mvsim.imaging.render import Renderer
+from mvsim.imaging.sensor import illumination_map
+from mvsim.sim.scene import Scene, Shape
+from mvsim.vision.pipeline import Vision
 
 
 def _plane_camera(n: int = 96, f_number=None, focus: float = 1.0) -> Camera:
@@ -51,7 +51,7 @@ def test_photon_frames_are_seeded():
 
 
 def test_gaussian_noise_from_the_bank_is_white_and_new_every_frame():
-    """Each frame's noise is a random slice of a seeded bank (mvsim.sensor): per frame the set std
+    """Each frame's noise is a random slice of a seeded bank (mvsim.imaging.sensor): per frame the set std
     (with the rounding's 1/12), no correlation between neighbours or between frames at a pixel."""
     cam = _plane_camera(300)
     renderer = Renderer(cam.resolution, 128, 3.0, 0.0, np.random.default_rng(5))
@@ -124,7 +124,7 @@ def test_vignetting_darkens_the_corners_and_the_flat_field_undoes_it():
     r = Renderer(cam.resolution, 200, 0, 0, np.random.default_rng(0), sensor, light)
     raw = r.render(Scene(()), cam).astype(float)
     assert raw[:10, :10].mean() < 0.8 * raw[45:55, 45:55].mean()
-    from mvsim.config import GripperConfig, VisionConfig
+    from mvsim.schema import GripperConfig, VisionConfig
 
     vision = Vision(VisionConfig(), GripperConfig())
     vision.set_flat_field([r.render(Scene(()), cam) for _ in range(8)])
@@ -177,9 +177,9 @@ def test_exposure_step_stuck_and_shifted_frames_act_in_their_windows_only():
 
 
 def test_faults_are_recorded_and_a_lost_frame_holds_the_axes(config):
-    from mvsim import vbfm
-    from mvsim.episode import Loop, episode_stages
-    from mvsim.recorder import Memory, to_frame
+    from mvsim.vision import vbfm
+    from mvsim.control.episode import Loop, episode_stages
+    from mvsim.data.recorder import Memory, to_frame
 
     cfg = config("faults.drop_rate=0.3", "faults.exposure.start=0.5", "faults.exposure.duration=0.5", "faults.exposure.factor=0.8")
     loop = Loop(cfg, vbfm.PAPER, Memory())
@@ -293,8 +293,8 @@ def test_object_centre_is_unbiased_under_noise(config):
 # -- closed loop -------------------------------------------------------------------------------
 def test_the_approach_room_opens_as_the_object_clears_a_jaw():
     """Jaws 20 px wide at v = -100 and +100, fronts at u = 0; the object (reach 50 px) ahead at u = 200."""
-    from mvsim.episode import approach_room
-    from mvsim.vision import Box, Jaws
+    from mvsim.control.episode import approach_room
+    from mvsim.vision.pipeline import Box, Jaws
 
     box = Box(0, 1, 0, 1)
     jaws = Jaws(front_u=0.0, upper_v=-100.0, lower_v=100.0, upper_box=box, lower_box=box, level=20.0)
@@ -327,9 +327,9 @@ def test_the_approach_from_below_touches_nothing_and_settles_in_time(config, ang
 
     No margin: at -0.2 rad the stage settles in 0.5 s, the bound, and a period more (the rule
     before the swept band's chord, 0.533 s) fails."""
-    from mvsim import metrics
-    from mvsim.episode import GripperPosition, Loop
-    from mvsim.recorder import Memory, to_frame
+    from mvsim.control import metrics
+    from mvsim.control.episode import GripperPosition, Loop
+    from mvsim.data.recorder import Memory, to_frame
 
     cfg = config(f"gripper.angle={angle}", "+start=below", "camera=microscope", "camera.blur_sigma=2")
     loop = Loop(cfg, None, Memory())
@@ -351,9 +351,9 @@ def test_the_approach_from_below_touches_nothing_and_settles_in_time(config, ang
 ], ids=lambda o: " ".join(o))
 def test_the_episode_meets_the_paper_bounds_under_realistic_images(config, overrides, tmp_path):
     from mvsim.reporting import robustness
-    from mvsim.recorder import Memory
-    from mvsim.tasks import episode_calibration, episode_metrics
-    from mvsim.episode import Loop, episode_stages
+    from mvsim.data.recorder import Memory
+    from mvsim.runner.tasks import episode_calibration, episode_metrics
+    from mvsim.control.episode import Loop, episode_stages
 
     cfg = config(*overrides, "hold.duration=1.0")
     cal = episode_calibration(cfg, tmp_path)
@@ -369,10 +369,10 @@ def test_the_episode_meets_the_paper_bounds_under_realistic_images(config, overr
 def test_the_jaws_stop_before_the_nearer_one_touches_an_object_off_their_mid_line(config, tmp_path):
     """The gripper stage may leave the object off the jaws' mid-line (0.5 px in the initial view is
     2 um): closing on G1 would press the nearer jaw into it; the jaw stage must not."""
-    from mvsim.episode import CameraControl, GripperPosition, JawPosition, Loop, StageBase, Step
-    from mvsim.plant import Command
-    from mvsim.recorder import Memory, to_frame
-    from mvsim.tasks import episode_calibration
+    from mvsim.control.episode import CameraControl, GripperPosition, JawPosition, Loop, StageBase, Step
+    from mvsim.sim.plant import Command
+    from mvsim.data.recorder import Memory, to_frame
+    from mvsim.runner.tasks import episode_calibration
 
     offset = 1.5e-6  # m, across the gripper axis
 

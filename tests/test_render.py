@@ -1,11 +1,11 @@
 import numpy as np
 import pytest
 
-from mvsim.camera import Camera
-from mvsim.config import Config
-from mvsim.geometry import aligned_pose, initial_scene, plane_z, rectangle, to_world
-from mvsim.render import Renderer
-from mvsim.scene import Scene, Shape
+from mvsim.imaging.camera import Camera
+from mvsim.schema import Config
+from mvsim.sim.geometry import aligned_pose, initial_scene, plane_z, rectangle, to_world
+from mvsim.imaging.render import Renderer
+from mvsim.sim.scene import Scene, Shape
 
 BG, FG = 200, 40
 

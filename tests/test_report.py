@@ -165,7 +165,7 @@ def test_report_command_line(small_sweep, tmp_path):
 def _crafted(root, name, metrics):
     from omegaconf import OmegaConf
 
-    from mvsim.config import Config
+    from mvsim.schema import Config
 
     d = root / name
     (d / ".hydra").mkdir(parents=True)

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from mvsim import guard
-from mvsim.config import ConfigError
+from mvsim.runner import guard
+from mvsim.schema import ConfigError
 
 MVSIM = Path(sys.executable).with_name("mvsim")
 BOMB = '# @package _global_\na: &a ["lol","lol","lol","lol","lol","lol","lol","lol","lol"]\n' + "".join(

@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from mvsim.config import ObjectConfig
-from mvsim.softobject import Contact, ContactLaw, Equilibrium, breaks, displacement, settle
+from mvsim.schema import ObjectConfig
+from mvsim.sim.softobject import Contact, ContactLaw, Equilibrium, breaks, displacement, settle
 
 
 def net_force(terms, d):

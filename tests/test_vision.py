@@ -1,11 +1,11 @@
 import numpy as np
 import pytest
 
-from mvsim.camera import Camera
-from mvsim.config import Config, GapMethod
-from mvsim.geometry import GripperPose, aligned_pose, initial_scene, plane_z, tips_centre
-from mvsim.render import Renderer
-from mvsim.vision import Vision, VisionError
+from mvsim.imaging.camera import Camera
+from mvsim.schema import Config, GapMethod
+from mvsim.sim.geometry import GripperPose, aligned_pose, initial_scene, plane_z, tips_centre
+from mvsim.imaging.render import Renderer
+from mvsim.vision.pipeline import Vision, VisionError
 
 
 @pytest.fixture
@@ -111,11 +111,11 @@ def test_contact_is_the_background_left_between_jaw_and_object(config, clearance
     """Contact in the images: less than vision.contact_clearance_px (0.25 px = 0.28 um) of background between."""
     import dataclasses
 
-    from mvsim.camera import Camera
-    from mvsim.geometry import aligned_pose, initial_scene, plane_z
-    from mvsim.render import Renderer
-    from mvsim.seeding import component_rng
-    from mvsim.vision import Vision
+    from mvsim.imaging.camera import Camera
+    from mvsim.sim.geometry import aligned_pose, initial_scene, plane_z
+    from mvsim.imaging.render import Renderer
+    from mvsim.schema.seeding import component_rng
+    from mvsim.vision.pipeline import Vision
 
     cfg = config()
     cam = Camera.from_config(cfg.camera, plane_z(cfg.gripper)).zoomed(cfg.camera.zoom.focal_length, cfg.camera.zoom.distance)

@@ -1,8 +1,8 @@
 # @package gripper
 # Piezo actuators (issue 10): a piezo XY flexure stage and a piezo microgripper's jaws, each driven
 # by the integral of its commanded velocity (saturated at max_velocity), through Bouc-Wen
-# hysteresis, creep and a lightly damped resonance (mvsim/actuators.py; the sources, and which
-# values are representative, in mvsim/config.py). The jaws run open loop; the stage in closed loop
+# hysteresis, creep and a lightly damped resonance (mvsim/sim/actuators.py; the sources, and which
+# values are representative, in mvsim/schema/gripper.py). The jaws run open loop; the stage in closed loop
 # on its own sensors, which removes its hysteresis and creep and leaves its resonance. Rotation
 # and plunger stay ideal velocity sources.
 #   mvsim actuator=piezo

@@ -15,7 +15,7 @@ viscoelastic:
   relaxation_time: 0.0      # s
 substrate_friction: 2.0e-6  # N
 adhesion:
-  model: jkr                # soft and large: Tabor parameter ~1e4 (mvsim/softobject.py)
+  model: jkr                # soft and large: Tabor parameter ~1e4 (mvsim/sim/softobject.py)
   work: 0.02                # J/m^2: JKR pull-off 1.5 pi R w = 23.6 uN on a flat tip
   tip_radius: null          # m; null: a flat tip
   edge_radius: 1.0e-6       # m, a microfabricated edge: 0.09 uN pull-off there

@@ -7,19 +7,14 @@ calibration" hands to the episode (``vbfm.calibration=PATH``).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 from nicegui import run, ui
 
 import mvsim
-from mvsim import vbfm
 from mvsim.app import params as P
-from mvsim.app.widgets import FIGURES, JobControls, figure_url, testid
+from mvsim.app.widgets import FIGURES, JobControls, Page, figure_url, testid
 from mvsim.app.worker import Job
-from mvsim.config import ConfigError
-
-if TYPE_CHECKING:
-    from mvsim.app.main_page import MainPage
+from mvsim.schema import ConfigError
+from mvsim.vision import vbfm
 
 
 def _figure(run_dir):
@@ -35,7 +30,7 @@ def _figure(run_dir):
 
 
 class CalibrationTab:
-    def __init__(self, page: "MainPage"):
+    def __init__(self, page: Page):
         self.page = page
         self.controls = JobControls(self.poll, 0.3, "cal-")
         self.result = None  # the calibration.json of the last calibration that completed

@@ -21,7 +21,7 @@ from mvsim.app.playback_tab import PlaybackTab
 from mvsim.app.results_tab import ResultsTab
 from mvsim.app.simulation_tab import SimulationTab
 from mvsim.app.widgets import LiveForm, header, testid
-from mvsim.config import ConfigError
+from mvsim.schema import ConfigError
 
 MODEL = [p for p in P.SCENE if p.key.startswith("object.") and p.index is None]
 INITIAL = [p for p in P.SCENE if p.key.startswith("gripper.") or (p.key == "object.position")]
@@ -174,7 +174,7 @@ class MainPage:
         self.live.changed()
 
     def _configured(self, result) -> None:
-        from mvsim.controllers import gain_units
+        from mvsim.control.controllers import gain_units
 
         for stage, label in getattr(self, "units", {}).items():
             label.text = gain_units(stage, getattr(self.config.controller, stage).name)

@@ -20,7 +20,7 @@ from typing import Any
 
 import yaml
 
-from mvsim.config import Stage
+from mvsim.schema import Stage
 
 _GAIN = re.compile(r"^controller\.(gripper|jaw|force)\.gains\.(kp|ki|kd)$")
 
@@ -229,7 +229,7 @@ class Form:
 
     def field_error(self):
         """A ConfigError for the first edited field whose text is no value at all (checked here, in its units)."""
-        from mvsim.config import ConfigError
+        from mvsim.schema import ConfigError
 
         for pid, text in self.edited.items():
             problem = field_problem(self.param(pid), text)
@@ -276,8 +276,9 @@ class Form:
 
     def load(self, path: Path) -> None:
         """Take the groups and values of experiment file ``path``; raises ConfigError (the command line's message) for a bad one."""
-        from mvsim import api, guard
-        from mvsim.config import ConfigError
+        from mvsim import api
+        from mvsim.runner import guard
+        from mvsim.schema import ConfigError
 
         path = Path(path)
         try:
@@ -368,7 +369,7 @@ def controller_params(stage: str) -> list[Param]:
 
 def controller_groups(config) -> list[Group]:
     """A type selector per stage, its default the one ``config`` (the shipped defaults) uses."""
-    from mvsim.controllers import STAGE_CHOICES
+    from mvsim.control.controllers import STAGE_CHOICES
 
     return [Group(f"controller/{s}", f"{s} controller", STAGE_CHOICES[s], getattr(config.controller, s).name) for s in ("gripper", "jaw", "force")]
 

@@ -1,6 +1,6 @@
 """The Playback tab: a run's recorded frames, one by number or played at a chosen speed.
 
-Each frame is drawn as ``mvsim-playback`` draws it (:class:`mvsim.playback.Recording`):
+Each frame is drawn as ``mvsim-playback`` draws it (:class:`mvsim.data.playback.Recording`):
 its number, time and stage, the measured values beside the true ones, and,
 with the overlay, what the vision found. A single frame is sent as PNG (the
 exact pixels), played frames as JPEG.
@@ -10,16 +10,12 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 from nicegui import run, ui
 
 import mvsim
-from mvsim.app.widgets import data_url, testid
-from mvsim.playback import PlaybackError, annotate
-
-if TYPE_CHECKING:
-    from mvsim.app.main_page import MainPage
+from mvsim.app.widgets import Page, data_url, testid
+from mvsim.data.playback import PlaybackError, annotate
 
 PLAY_FPS = 12.0  # frames a second shown while playing; frames in between are skipped, the time is kept
 SPEEDS = {"0.25x": 0.25, "0.5x": 0.5, "1x": 1.0, "2x": 2.0, "4x": 4.0}
@@ -50,7 +46,7 @@ def _runs_with_frames(out: Path) -> list[tuple[Path, str]]:
 
 
 class PlaybackTab:
-    def __init__(self, page: "MainPage"):
+    def __init__(self, page: Page):
         self.page = page
         self.recording = None
         self.frames = None  # the iterator while playing

@@ -15,9 +15,10 @@ import cv2
 from nicegui import run, ui
 
 import mvsim
-from mvsim.app import params as P, safety
+from mvsim.app import params as P
+from mvsim.app import safety
 from mvsim.app.widgets import LiveForm, data_url, header, testid
-from mvsim.config import ConfigError
+from mvsim.schema import ConfigError
 
 PREVIEW_WIDTH = 1400  # px, the composite image as sent to the page
 

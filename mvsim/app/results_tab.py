@@ -9,17 +9,13 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 from nicegui import run, ui
 
 import mvsim
-from mvsim import fields
 from mvsim.app import params as P
-from mvsim.app.widgets import FIGURES, figure_url, testid
-
-if TYPE_CHECKING:
-    from mvsim.app.main_page import MainPage
+from mvsim.app.widgets import FIGURES, Page, figure_url, testid
+from mvsim.schema import fields
 
 REPORT_FIGURE = "the report's figure"
 
@@ -96,7 +92,7 @@ def _value(v) -> str:
 
 
 class ResultsTab:
-    def __init__(self, page: "MainPage"):
+    def __init__(self, page: Page):
         self.page = page
         self.run_dir: Path | None = None
         self.df = None

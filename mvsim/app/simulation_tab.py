@@ -8,23 +8,18 @@ same file every other command reads.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 from nicegui import ui
 
 import mvsim
 from mvsim.app import params as P
-from mvsim.app.widgets import JobControls, jpeg_url, testid
+from mvsim.app.widgets import JobControls, Page, jpeg_url, testid
 from mvsim.app.worker import Job
-
-if TYPE_CHECKING:
-    from mvsim.app.main_page import MainPage
 
 LAMP = {"idle": "grey-5", "running": "amber-7", "passed": "green-6", "failed": "red-6", "interrupted": "orange-9"}
 
 
 class SimulationTab:
-    def __init__(self, page: "MainPage"):
+    def __init__(self, page: Page):
         self.page = page
         self.controls = JobControls(self.poll, 0.2)
         self.stop_after: str | None = None

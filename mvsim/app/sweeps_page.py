@@ -1,7 +1,7 @@
 """The Sweeps page: the shipped experiments, one run as ``mvsim -m experiment=NAME`` with a progress bar, and its report.
 
 Progress is read from the sweep's manifest and its jobs' ``status.json``
-(:func:`mvsim.sweep.job_outcomes`), the files ``mvsim`` itself writes.
+(:func:`mvsim.runner.sweep.job_outcomes`), the files ``mvsim`` itself writes.
 """
 
 from __future__ import annotations
@@ -13,12 +13,11 @@ from pathlib import Path
 from nicegui import ui
 
 import mvsim
-from mvsim import sweep
-from mvsim.rundir import Status
 from mvsim.app import safety
 from mvsim.app.widgets import JobControls, header, testid
 from mvsim.app.worker import Job
-
+from mvsim.data.rundir import Status
+from mvsim.runner import sweep
 
 
 class SweepsPage:

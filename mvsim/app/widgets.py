@@ -5,7 +5,8 @@ from __future__ import annotations
 import base64
 import io
 import threading
-from typing import Callable
+from pathlib import Path
+from typing import Callable, Protocol
 
 import cv2
 import numpy as np
@@ -265,3 +266,22 @@ class JobControls:
         self.cancel_button.disable()
         self.run_button.enable()
         self.job = None
+
+
+class Page(Protocol):
+    """What a tab uses of the page it is on (:class:`mvsim.app.main_page.MainPage`): the tabs sit below the page."""
+
+    out: Path
+    form: Form
+    live: LiveForm
+
+    @property
+    def config(self): ...
+
+    def overrides(self) -> list[str]: ...
+
+    def new_run_dir(self) -> Path: ...
+
+    def command(self, extra: list[str]) -> str: ...
+
+    async def ran(self, run_dir: Path) -> None: ...

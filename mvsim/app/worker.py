@@ -88,7 +88,7 @@ class _Tee(io.TextIOBase):
 
 def _child(q, parent: int, body) -> None:
     """Run ``body()`` -> end message in a worker; a SIGTERM at any point ends it as ``interrupted``."""
-    from mvsim import interrupt
+    from mvsim.data import interrupt
 
     with interrupt.handled():
         try:
@@ -113,7 +113,7 @@ def _child(q, parent: int, body) -> None:
 def _run_target(q, overrides: list[str], run_dir: str, parent: int) -> None:
     def body() -> dict:
         import mvsim
-        from mvsim.config import ConfigError
+        from mvsim.schema import ConfigError
 
         last = {"sent": -1e9, "key": None, "unsent": None}
 
@@ -151,7 +151,7 @@ def _run_target(q, overrides: list[str], run_dir: str, parent: int) -> None:
 def _sweep_target(q, overrides: list[str], sweep_dir: str, report_dir: str, parent: int) -> None:
     def body() -> dict:
         import mvsim
-        from mvsim import cli
+        from mvsim.runner import cli
 
         # The sweep's workers (and loky's resource tracker) write to this process's stderr: into a log
         # beside the sweep, not the server's terminal, where a stopped sweep's trackers print tracebacks.

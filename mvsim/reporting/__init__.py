@@ -27,12 +27,12 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from mvsim.cmdline import EXIT_FAILED, EXIT_INPUT, Parser, os_error
-from mvsim.recorder import read_frames, read_state
+from mvsim.schema.cmdline import EXIT_FAILED, EXIT_INPUT, Parser, os_error
+from mvsim.data.recorder import read_frames, read_state
 from mvsim.reporting import catalog, figures as F, materials, paper, robustness
 from mvsim.reporting.catalog import Run
 from mvsim.reporting.document import Document, Figure, Heading, Table, Text, table_from_frame, write_html, write_pdf
-from mvsim.runio import write_text_atomic
+from mvsim.data.runio import write_text_atomic
 
 log = logging.getLogger("mvsim")
 
@@ -86,10 +86,10 @@ def processing_steps(run: Run, state: pd.DataFrame) -> list[tuple[str, np.ndarra
     """The jaw stage's first frame through the vision: filtered, binarized, and what it found drawn on it."""
     import cv2
 
-    from mvsim.camera import Camera
-    from mvsim.cli import build_config
-    from mvsim.geometry import plane_z
-    from mvsim.vision import Vision
+    from mvsim.imaging.camera import Camera
+    from mvsim.runner.configure import build_config
+    from mvsim.sim.geometry import plane_z
+    from mvsim.vision.pipeline import Vision
 
     cfg = build_config(run.cfg)
     idx = int(np.nonzero((state["stage"] == "jaw_position").to_numpy())[0][0])
@@ -347,7 +347,7 @@ def _paper_figures(doc: Document, t: paper.Comparison, runs: list[Run], show: Ru
         cal = paper.default_calibration(runs)
         df = _state(cal) if cal is not None else None
         if df is not None:
-            from mvsim import vbfm
+            from mvsim.vision import vbfm
 
             gap, force = vbfm.squeeze_pairs(df)
             c = cal.metrics["calibration"]

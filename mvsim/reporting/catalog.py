@@ -1,7 +1,7 @@
 """The runs a report is about: one record per run, and the runs table.
 
 :func:`find_runs` reads every run below some directories through
-:mod:`mvsim.runs` (never raising for a broken one). :func:`runs_table` is
+:mod:`mvsim.data.runs` (never raising for a broken one). :func:`runs_table` is
 ``runs.csv``: one row per run, no run dropped or merged, with the run's status,
 every parameter its command line overrode (``.hydra/overrides.yaml``) as its
 own column, and every scalar metric as its own numeric column
@@ -26,7 +26,7 @@ import pandas as pd
 import yaml
 from omegaconf import OmegaConf
 
-from mvsim import runs as runs_api
+from mvsim.data import runs as runs_api
 
 # Keys that name where and how a run was recorded, not what it simulated.
 BOOKKEEPING = ("seed", "record", "overwrite", "resume", "max_jobs", "stop_after", "label", "hold.duration", "vbfm.calibration")
@@ -101,8 +101,8 @@ def _flat_config(cfg) -> dict[str, Any]:
 @lru_cache(maxsize=1)
 def default_config() -> dict[str, Any]:
     """The default config (``mvsim`` without overrides), flattened as the readers merge it."""
-    from mvsim.api import compose
-    from mvsim.config import Config
+    from mvsim.runner.configure import compose
+    from mvsim.schema import Config
 
     return _flat_config(OmegaConf.merge(OmegaConf.structured(Config), compose([])))
 

@@ -22,7 +22,7 @@ import jinja2
 import numpy as np
 from markupsafe import Markup
 
-from mvsim.runio import write_text_atomic
+from mvsim.data.runio import write_text_atomic
 
 SAME = ("matches", "meets the bound", "reproduced", "completed")
 BETTER = ("better",)

@@ -23,8 +23,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from mvsim.metrics import gap_error
-from mvsim.recorder import read_state
+from mvsim.control.metrics import gap_error
+from mvsim.data.recorder import read_state
 from mvsim.reporting.catalog import Run, paper_scenario
 
 # The paper's numbers (shared/paper/README.md).
@@ -321,7 +321,7 @@ def table4(runs: list[Run]) -> tuple[Comparison, pd.DataFrame]:
                    "New: positional PID with the centre-point gap method; original (approximated): P with find-peaks at 10 Hz. "
                    "Resolutions twice: as the paper defines them (Eq. 3, 7: dL/dP x 1/2 for the centre-point method, x 1 for "
                    "find-peaks; definitional, they cannot disagree) and as measured (the smallest sub-pixel jaw step every "
-                   "measurement follows, mvsim/resolution.py). VBFM error: measured minus true contact force; settling: within "
+                   "measurement follows, mvsim/vision/resolution.py). VBFM error: measured minus true contact force; settling: within "
                    "+-2 % of the reference; SSE: over the last second of hold.",
                    ["generation", "sample_hz"], T4_METRICS)
     everything = [r for r in usable(runs, "episode", "force_control") if paper_scenario(r, ("sample_hz", "controller.force", "vision.gap_method"))]

@@ -86,7 +86,7 @@ def gripper_saturation(report: Path, _: Path) -> str | None:
     t1 = _csv(report, "table1_gripper_position")
     if t1 is None:
         return None
-    from mvsim.api import load
+    from mvsim.runner.results import load
 
     rows = []
     for _, r in t1[(t1["generation"] == "new")].sort_values("sample_hz").iterrows():

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from mvsim import check
+from mvsim.runner import check
 
 FACTORS = ["camera", "actuator", "blur_px", "noise", "angle", "start_mm"]
 ROBUSTNESS_LABEL = "robustness"

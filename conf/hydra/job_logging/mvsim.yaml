@@ -1,5 +1,5 @@
 # Hydra's default job logging, with a log file that goes quiet on a failing disk
-# (mvsim.logs.FileHandler) instead of printing a "Logging error" per record. The console shows
+# (mvsim.runner.logs.FileHandler) instead of printing a "Logging error" per record. The console shows
 # the messages as they are; the run directory's cli.log has them with their time and level.
 version: 1
 formatters:
@@ -13,7 +13,7 @@ handlers:
     formatter: plain
     stream: ext://sys.stdout
   file:
-    class: mvsim.logs.FileHandler
+    class: mvsim.runner.logs.FileHandler
     formatter: simple
     filename: ${hydra.runtime.output_dir}/${hydra.job.name}.log
 root:

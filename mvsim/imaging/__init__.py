@@ -1,0 +1,1 @@
+"""The camera: projection, rendering of the scene, the sensor's exposure and noise."""

@@ -1,0 +1,183 @@
+"""``mvsim-reproduce [--out reports/paper] [--jobs N] [--fresh] [--only X ...]``: every experiment, then the report.
+
+Writes ``runs/plan.json`` (every experiment, its run count and sweep
+directory) first, then runs each experiment of conf/experiment/ as a Hydra
+multirun (joblib launcher, ``--jobs`` worker processes) into
+``runs/<experiment>/``, showing runs done of total with the elapsed time and an
+ETA, then builds the report (:mod:`mvsim.reporting`) from every run there:
+``--only`` updates those experiments and keeps the others' runs in the report.
+
+A rerun resumes: runs that finished with the same resolved config are kept,
+everything else (missing, interrupted, killed, changed) runs again. ``--fresh``
+replaces every run instead. SIGINT/SIGTERM stop the running sweep and its
+workers; so does killing this process (the sweep watches it).
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from omegaconf import OmegaConf
+
+from mvsim.data import interrupt
+from mvsim import reporting
+from mvsim.schema.cmdline import EXIT_FAILED, Parser, os_error
+from mvsim.data.runio import write_json_atomic
+from mvsim.data.runs import PLAN
+
+EXPERIMENTS = ["gripper_position", "camera_control", "camera_original", "jaw_position", "force_control", "calibration", "stability", "showcase", "original_generation", "stability_microscope", "materials", "realistic_controllers", "robustness"]
+STOP_WAIT = 10.0  # s a sweep gets to stop after SIGTERM before it is killed
+STUDIES = ("materials", "realistic_controllers", "robustness")  # beyond the paper's own experiments
+
+
+def experiment_size(name: str) -> int:
+    """Number of runs an experiment's sweep expands to."""
+    from importlib.resources import files
+
+    cfg = OmegaConf.load(str(files("mvsim.conf") / "experiment" / f"{name}.yaml"))
+    params = OmegaConf.select(cfg, "hydra.sweeper.params") or {}
+    return max(1, len(list(itertools.product(*[str(v).split(",") for v in params.values()]))))
+
+
+def finished(sweep_dir: Path) -> int:
+    """Runs of a sweep that have ended, one way or another (their status.json is final)."""
+    from mvsim.data.rundir import read_status
+
+    return sum(1 for p in sweep_dir.glob("*/") if (read_status(p) or {}).get("status") not in (None, "running"))
+
+
+class _Progress:
+    """Runs done of total with the elapsed time and an ETA: one bar on a terminal, a line per change otherwise."""
+
+    def __init__(self, total: int, t0: float):
+        self.total, self.t0 = total, t0
+        self.bar = None
+        if sys.stdout.isatty():
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, unit="run", file=sys.stdout, dynamic_ncols=True)
+
+    def show(self, done: int, name: str) -> None:
+        if self.bar is not None:
+            self.bar.set_description_str(name, refresh=False)
+            self.bar.update(done - self.bar.n)
+            return
+        elapsed = time.perf_counter() - self.t0
+        eta = f", ETA {elapsed / done * (self.total - done):.0f} s" if done else ""
+        print(f"  runs done {done}/{self.total}  ({name})  elapsed {elapsed:.0f} s{eta}", flush=True)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def run_experiment(name: str, sweep_dir: Path, jobs: int, fresh: bool, done_before: int, progress: _Progress) -> int:
+    mvsim = Path(sys.executable).with_name("mvsim")
+    cmd = [str(mvsim), "-m", f"experiment={name}", f"hydra.sweep.dir={sweep_dir}", f"hydra.launcher.n_jobs={jobs}", "overwrite=true" if fresh else "resume=true"]
+    sweep_dir.parent.mkdir(parents=True, exist_ok=True)
+    with (sweep_dir.parent / f"{name}.log").open("w") as log:
+        proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env={**os.environ, "MVSIM_PARENT_PID": str(os.getpid())})
+        try:
+            last = None
+            while proc.poll() is None:
+                done = done_before + finished(sweep_dir)
+                if done != last:
+                    progress.show(done, name)
+                    last = done
+                time.sleep(0.5)
+        except interrupt.Interrupted:
+            _stop(proc)
+            raise
+    return proc.returncode
+
+
+def _stop(proc: subprocess.Popen) -> None:
+    """SIGTERM the sweep (it stops its workers), then SIGKILL it if it has not gone in STOP_WAIT s."""
+    proc.send_signal(signal.SIGTERM)
+    try:
+        proc.wait(STOP_WAIT)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+
+
+def _read_plan(runs_dir: Path) -> list[dict] | None:
+    from mvsim.data.runio import read_json
+
+    plan, _ = read_json(runs_dir / PLAN)
+    experiments = plan.get("experiments") if isinstance(plan, dict) else None
+    return [e for e in experiments if isinstance(e, dict)] if isinstance(experiments, list) else None
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = Parser(prog="mvsim-reproduce", description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=Path("reports/paper"))
+    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
+    parser.add_argument("--only", nargs="+", choices=EXPERIMENTS, help="a subset of the experiments")
+    parser.add_argument("--fresh", action="store_true", help="replace every run instead of keeping the finished ones")
+    args = parser.parse_args(argv)
+    if args.jobs < 1:
+        parser.error("--jobs must be >= 1")
+    try:
+        with interrupt.handled():
+            return _reproduce(args)
+    except interrupt.Interrupted as exc:
+        print(f"mvsim-reproduce: {exc}; finished runs are kept, rerun to resume", file=sys.stderr)
+        return exc.exit_code
+    except OSError as exc:
+        print(f"mvsim-reproduce: error: {os_error(exc)}", file=sys.stderr)
+        return EXIT_FAILED
+
+
+def _reproduce(args) -> int:
+    names = args.only or EXPERIMENTS
+    runs_dir = args.out / "runs"
+    runs_dir.mkdir(parents=True, exist_ok=True)
+    sizes = {n: experiment_size(n) for n in names}
+    total = sum(sizes.values())
+    # --only updates those experiments: the plan keeps the others that ran before, and the report has them all.
+    kept = [e for e in (_read_plan(runs_dir) or []) if e.get("name") not in names and (runs_dir / str(e.get("dir"))).is_dir()]
+    write_json_atomic(runs_dir / PLAN, {"experiments": kept + [{"name": n, "runs": sizes[n], "dir": n} for n in names]})
+    print(f"mvsim-reproduce: {len(names)} experiments, {total} runs, {args.jobs} jobs -> {args.out}" + ("" if args.fresh else " (finished runs are kept)")
+          + (f"; the report keeps {', '.join(e['name'] for e in kept)}" if kept else ""))
+    t0 = time.perf_counter()
+    done = 0
+    failed = []
+    progress = _Progress(total, t0)
+    try:
+        for name in names:
+            sweep = runs_dir / name
+            rc = run_experiment(name, sweep, args.jobs, args.fresh, done, progress)
+            done += finished(sweep)
+            if rc != 0:
+                failed.append(name)
+                print(f"  {name}: mvsim exited {rc}; see {runs_dir / (name + '.log')}", flush=True)
+    finally:
+        progress.close()
+    runs_wall = time.perf_counter() - t0
+    print(f"  runs done {done}/{total}  elapsed {runs_wall:.0f} s", flush=True)
+    summary = reporting.build([runs_dir], args.out)
+    wall = time.perf_counter() - t0
+    # What the README's set-up states (python -m mvsim.reporting.readme), as this reproduction measured it.
+    children = os.times()
+    write_json_atomic(args.out / "reproduce.json", {
+        "experiments": names, "runs": total, "jobs": args.jobs, "cores": os.cpu_count(), "fresh": args.fresh,
+        "runs_wall_s": runs_wall, "report_wall_s": wall - runs_wall, "wall_s": wall,
+        "cpu_s": children.user + children.system + children.children_user + children.children_system,
+        "pages": summary.get("pages"), "figures": summary.get("figures"),
+        "paper_runs": sum(sizes[n] for n in names if n not in STUDIES),
+    })
+    size = sum(p.stat().st_size for p in args.out.rglob("*") if p.is_file())
+    print(f"report: {args.out / 'index.html'} and {args.out / 'report.pdf'} ({summary['runs']} runs, {summary['failed']} failed or incomplete)")
+    print(f"wall time {wall:.0f} s, outputs {size / 1e6:.1f} MB")
+    return EXIT_FAILED if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

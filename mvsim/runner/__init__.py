@@ -1,0 +1,1 @@
+"""Running: validation, the command line, tasks, sweeps, launchers, composition, the regression gate."""

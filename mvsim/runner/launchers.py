@@ -1,0 +1,464 @@
+"""Submitit launchers (local processes, SLURM) that account for every job of a sweep.
+
+hydra-submitit-launcher submits a sweep as a job array and then collects it
+with ``[j.results()[0] for j in jobs]``: a job that ended without a result
+(killed, cancelled, failed, timed out) raises a multi-line
+``UncompletedJobError`` out of the sweep, the jobs after it are never
+collected, and a job whose scheduler state stays ``UNKNOWN`` (a cancelled
+pending array task) is waited for forever.
+
+:class:`LocalLauncher` and :class:`SlurmLauncher` submit the same way and then
+:func:`collect` every job. A job that ends without a result is one line on
+stderr (``mvsim: job 7 (1234_7) FAILED: <reason>``), is recorded as ``lost``
+in its run directory's status.json (:func:`mvsim.data.rundir.mark_lost`, which
+keeps a final status the job wrote itself) and comes back as a
+:class:`FailedJob`, which the sweeper can read without raising, so that the
+sweep goes on collecting and ends with mvsim's per-job report and summary. A
+job whose state stays ``UNKNOWN`` (or cannot be read) for ``lost_after``
+seconds, and whose run directory does not show it running, is reported and
+recorded the same way (``LOST``) and no longer waited for.
+
+:func:`register_configs` makes ``hydra/launcher=submitit_local`` and
+``hydra/launcher=submitit_slurm`` select these classes: the plugin's own
+config dataclasses plus ``lost_after``, stored under the plugin's names.
+Hydra instantiates a launcher only from a class of the ``hydra_plugins``
+namespace package, so the configs name the subclasses of the same names in
+:data:`PLUGIN_MODULE`, a module that does nothing else.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Iterator, Sequence, TextIO
+
+from hydra.core.singleton import Singleton
+from hydra.core.utils import JobReturn, JobStatus, filter_overrides
+from hydra_plugins.hydra_submitit_launcher.config import BaseQueueConf, LocalQueueConf, SlurmQueueConf
+from hydra_plugins.hydra_submitit_launcher.submitit_launcher import BaseSubmititLauncher
+from omegaconf import OmegaConf
+
+from mvsim.data import rundir
+from mvsim.runner import sweep
+from mvsim.data.runio import read_json
+
+log = logging.getLogger(__name__)
+
+UNKNOWN = "UNKNOWN"
+# Hydra instantiates a launcher only from a class of the hydra_plugins namespace package:
+# this module there subclasses LocalLauncher and SlurmLauncher under the same names.
+PLUGIN_MODULE = "hydra_plugins.mvsim_launchers"
+# Polling period, s: short at first (a short sweep ends promptly), at most POLL_MAX.
+POLL_MIN, POLL_MAX = 0.5, 5.0
+
+
+# -- configs -------------------------------------------------------------------------------------
+@dataclass
+class LocalConf(LocalQueueConf):
+    """``hydra/launcher=submitit_local``: the plugin's fields and defaults, mvsim's launcher."""
+
+    _target_: str = f"{PLUGIN_MODULE}.LocalLauncher"
+    # s a job's state may stay unknown (or unreadable) before it counts as lost
+    lost_after: float = 60.0
+
+
+@dataclass
+class SlurmConf(SlurmQueueConf):
+    """``hydra/launcher=submitit_slurm``: the plugin's fields and defaults, mvsim's launcher."""
+
+    _target_: str = f"{PLUGIN_MODULE}.SlurmLauncher"
+    lost_after: float = 600.0
+    # A sweep stopped (Ctrl-C, SIGTERM) cancels the jobs it submitted (scancel); true: they go on,
+    # and the sweep says which are still queued or running and how to cancel them.
+    keep_jobs: bool = False
+
+
+def register_configs() -> None:
+    """Store :class:`LocalConf` and :class:`SlurmConf` under the plugin's option names; register the launchers.
+
+    Hydra's plugin scan (re)runs the plugin's config module, which stores its
+    own dataclasses under the same names; the scan runs once per process, so
+    it is done here first. (A YAML file of the same name in mvsim's config
+    module does not replace them: Hydra validates it against the stored
+    dataclass of that name, with a deprecation warning, and rejects
+    ``lost_after``.) The scan does not see :data:`PLUGIN_MODULE` in an
+    editable install (setuptools' import hook lists no modules to
+    ``pkgutil``), so its classes are registered here by name.
+    """
+    import importlib
+
+    from hydra.core.config_store import ConfigStore
+    from hydra.core.plugins import Plugins
+
+    plugins = Plugins.instance()
+    module = importlib.import_module(PLUGIN_MODULE)
+    plugins.register(module.LocalLauncher)
+    plugins.register(module.SlurmLauncher)
+    cs = ConfigStore.instance()
+    cs.store(group="hydra/launcher", name="submitit_local", node=LocalConf, provider="mvsim")
+    cs.store(group="hydra/launcher", name="submitit_slurm", node=SlurmConf, provider="mvsim")
+
+
+# -- what a job that ended without a result returns ---------------------------------------------
+@dataclass
+class FailedJob(JobReturn):
+    """A job that ended without a result: status FAILED, ``return_value`` None.
+
+    Hydra's ``JobReturn.return_value`` raises for a failed job, and the basic
+    sweeper reads it for every job; the failure has been reported (one line)
+    and recorded in the run directory already, so reading it here does not raise.
+    """
+
+    reason: str | None = None
+    job_id: str | None = None
+
+    @property  # type: ignore[override]
+    def return_value(self) -> Any:
+        return None
+
+    @return_value.setter
+    def return_value(self, value: Any) -> None:
+        self._return_value = value
+
+
+# -- collecting a sweep's jobs --------------------------------------------------------------------
+@dataclass
+class _Watch:
+    job: Any  # a submitit Job
+    num: int
+    overrides: list[str]
+    run_dir: Path | None
+    unknown_since: float | None = None
+    done_since: float | None = None
+
+
+def _last_line(text: str) -> str:
+    lines = [line.strip() for line in str(text).splitlines() if line.strip()]
+    return lines[-1] if lines else ""
+
+
+def _exception_line(exc: BaseException) -> str:
+    text = _last_line(str(exc))
+    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+
+
+def _remote_error_line(exc: BaseException) -> str:
+    """The last line of the traceback in submitit's FailedJobError ("...with trace:\n---\n<trace>\n---\nYou can check...")."""
+    trace = str(exc).split("with trace:", 1)[-1].split("You can check full logs", 1)[0]
+    lines = [line.strip() for line in trace.splitlines() if line.strip().strip("-")]
+    return lines[-1] if lines else _exception_line(exc)
+
+
+def _state(job: Any) -> str:
+    try:
+        return str(job.state)
+    except Exception:  # noqa: BLE001 - a state that cannot be read is unknown
+        return UNKNOWN
+
+
+def _no_result(state: str) -> str:
+    # A local job whose process was killed ends FINISHED (its controller exited normally).
+    hint = "; killed?" if state.upper() in ("FINISHED", "COMPLETED") else ""
+    return f"ended without a result (state {state}{hint})"
+
+
+def _has_result(job: Any) -> bool:
+    try:
+        return all(job.task(k).paths.result_pickle.exists() for k in range(job.num_tasks))
+    except Exception:  # noqa: BLE001
+        return False
+
+
+def _alive(run_dir: Path | None) -> bool:
+    """Whether the run directory shows its job running (a live pid here, or a run on another host)."""
+    return run_dir is not None and rundir.live_owner(rundir.read_status(run_dir)) is not None
+
+
+def _outcome(w: _Watch) -> tuple[JobReturn | None, str | None]:
+    """The job's JobReturn, or (None, the one-line reason it has none)."""
+    try:
+        result = w.job.results()[0]
+    except Exception as exc:  # noqa: BLE001 - submitit's errors carry the remote traceback
+        from submitit.core.utils import FailedJobError, UncompletedJobError
+
+        if isinstance(exc, FailedJobError):
+            return None, _remote_error_line(exc)
+        if isinstance(exc, UncompletedJobError):
+            return None, _no_result(_state(w.job))
+        return None, f"its result cannot be read: {_exception_line(exc)}"
+    if isinstance(result, JobReturn) and result.status == JobStatus.FAILED:
+        return None, _exception_line(result._return_value) if isinstance(result._return_value, BaseException) else "failed"
+    return result, None
+
+
+def collect(
+    jobs: Sequence[Any],
+    nums: Sequence[int],
+    overrides: Sequence[Sequence[str]],
+    run_dirs: Sequence[Path | None],
+    lost_after: float,
+    result_grace: float = 2.0,
+    stderr: TextIO | None = None,
+    clock: Callable[[], float] = time.monotonic,
+    sleep: Callable[[float], None] = time.sleep,
+) -> list[JobReturn]:
+    """Wait for every job and return one JobReturn per job, in order; never raises for a job.
+
+    A job is done when it has a result or its scheduler says it ended; one
+    that ended without a result gets ``result_grace`` s for the result file
+    to appear (a slow shared file system) before it counts as failed. A job
+    whose state stays ``UNKNOWN`` for ``lost_after`` s (checked once more
+    with a forced scheduler query) is lost, unless its run directory shows it
+    running. Each failed or lost job is one line on ``stderr``, is recorded
+    with :func:`mvsim.data.rundir.mark_lost` and returns a :class:`FailedJob`.
+    """
+    watches = [_Watch(j, n, list(o), d) for j, n, o, d in zip(jobs, nums, overrides, run_dirs, strict=True)]
+    out: list[JobReturn | None] = [None] * len(watches)
+
+    def give_up(i: int, word: str, reason: str) -> None:
+        w = watches[i]
+        job_id = str(getattr(w.job, "job_id", "?"))
+        print(f"mvsim: job {w.num} ({job_id}) {word}: {reason}", file=stderr or sys.stderr, flush=True)
+        sweep.session["reported"].add(w.num)  # the end-of-sweep report names it no more
+        if w.run_dir is not None:
+            try:
+                rundir.mark_lost(w.run_dir, f"submitit job {job_id}: {reason}", w.num)
+            except OSError as exc:
+                print(f"mvsim: job {w.num}: cannot record it in {w.run_dir}: {exc.strerror or exc}", file=stderr or sys.stderr, flush=True)
+        out[i] = FailedJob(overrides=w.overrides, working_dir=str(w.run_dir) if w.run_dir else None, status=JobStatus.FAILED, reason=reason, job_id=job_id)
+
+    delay = POLL_MIN
+    while True:
+        for i, w in enumerate(watches):
+            if out[i] is not None:
+                continue
+            now = clock()
+            if _has_result(w.job):
+                result, reason = _outcome(w)
+                if result is not None:
+                    out[i] = result
+                else:
+                    give_up(i, "FAILED", reason)
+                continue
+            try:
+                done = bool(w.job.done())
+            except Exception:  # noqa: BLE001
+                done = False
+            state = _state(w.job)
+            if done:
+                w.done_since = now if w.done_since is None else w.done_since
+                if now - w.done_since >= result_grace:
+                    give_up(i, "FAILED", _no_result(state))
+                continue
+            if state.upper() != UNKNOWN:
+                w.unknown_since = None
+                continue
+            if w.unknown_since is None:
+                w.unknown_since = now
+            elif now - w.unknown_since >= lost_after:
+                try:
+                    done = bool(w.job.done(force_check=True))
+                except Exception:  # noqa: BLE001
+                    done = False
+                if done or _state(w.job).upper() != UNKNOWN:
+                    w.unknown_since = None  # the scheduler knows it after all: next round
+                elif _alive(w.run_dir):
+                    w.unknown_since = now  # it is running, whatever the scheduler says
+                else:
+                    give_up(i, "LOST", f"scheduler state {UNKNOWN} for {lost_after:g} s; no longer waited for")
+        if all(r is not None for r in out):
+            return out  # type: ignore[return-value]
+        sleep(delay)
+        delay = min(POLL_MAX, delay * 1.5)
+
+
+# -- the launchers --------------------------------------------------------------------------------
+def run_dirs(config: Any, nums: Sequence[int]) -> list[Path | None]:
+    """Each job's run directory: from the sweep's manifest.json, else ``<sweep dir>/<num>`` for the default subdir."""
+    sweep_dir = Path(str(config.hydra.sweep.dir))
+    manifest, _ = read_json(sweep_dir / sweep.MANIFEST)
+    planned = {}
+    if isinstance(manifest, dict) and isinstance(manifest.get("jobs"), list):
+        planned = {j.get("num"): j for j in manifest["jobs"] if isinstance(j, dict)}
+    default_subdir = OmegaConf.to_container(config.hydra.sweep, resolve=False).get("subdir") == sweep.DEFAULT_SUBDIR
+    dirs: list[Path | None] = []
+    for num in nums:
+        if num in planned:
+            d = planned[num].get("dir")
+            dirs.append(sweep_dir / d if d else None)
+        else:
+            dirs.append(sweep_dir / str(num) if default_subdir else None)
+    return dirs
+
+
+@contextlib.contextmanager
+def _stderr_to(path: Path) -> Iterator[None]:
+    """Point file descriptor 2 at ``path`` while processes started in the block inherit it."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    sys.stderr.flush()
+    saved = os.dup(2)
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
+    try:
+        os.dup2(fd, 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(fd)
+
+
+def map_array(executor: Any, fn: Callable[..., Any], *iterables: Sequence[Any], controller_log: Path | None = None) -> list[Any]:
+    """``executor.map_array(fn, *iterables)``; with ``controller_log``, the processes it starts write their stderr there.
+
+    A local job's controller process inherits the sweep's stderr and prints a
+    Python traceback there when the job is cancelled (``job.cancel()`` sends it
+    SIGINT); the job's own output goes to its submitit log files either way.
+    """
+    if controller_log is None:
+        return executor.map_array(fn, *iterables)
+    with _stderr_to(controller_log):
+        return executor.map_array(fn, *iterables)
+
+
+class _CollectingLauncher(BaseSubmititLauncher):
+    LOST_AFTER = 600.0
+    RESULT_GRACE = 15.0  # s a finished job's result file may take to show on a shared file system
+
+    def __init__(self, lost_after: float | None = None, **params: Any) -> None:
+        self.lost_after = float(self.LOST_AFTER if lost_after is None else lost_after)
+        super().__init__(**params)
+
+    def _executor(self) -> Any:
+        import submitit
+
+        params = dict(self.params)
+        folder = params.pop("submitit_folder")
+        init = {f"{self._EXECUTOR}_max_num_timeout": params.pop("max_num_timeout")} if "max_num_timeout" in params else {}
+        executor = submitit.AutoExecutor(cluster=self._EXECUTOR, folder=folder, **init)
+        # BaseQueueConf's fields are submitit's generic parameters, the others the executor's own
+        generic = set(OmegaConf.structured(BaseQueueConf).keys())
+        executor.update_parameters(**{k if k in generic else f"{self._EXECUTOR}_{k}": v for k, v in params.items()})
+        return executor
+
+    def _controller_log(self) -> Path | None:
+        return None
+
+    def launch(self, job_overrides: Sequence[Sequence[str]], initial_job_idx: int) -> Sequence[JobReturn]:
+        """Submit the batch as a job array, as the plugin does, then :func:`collect` every job."""
+        assert self.config is not None
+        assert len(job_overrides) > 0
+        executor = self._executor()
+        sweep_dir = Path(str(self.config.hydra.sweep.dir))
+        log.info(f"Submitit '{self._EXECUTOR}' sweep output dir : {sweep_dir}")
+        sweep_dir.mkdir(parents=True, exist_ok=True)
+        if "mode" in self.config.hydra.sweep:
+            os.chmod(sweep_dir, mode=int(str(self.config.hydra.sweep.mode), 8))
+        nums = [initial_job_idx + i for i in range(len(job_overrides))]
+        for num, overrides in zip(nums, job_overrides):
+            log.info(f"\t#{num} : {' '.join(filter_overrides(overrides))}")
+        n = len(nums)
+        jobs = map_array(
+            executor, self, [list(o) for o in job_overrides], ["hydra.sweep.dir"] * n, nums,
+            [f"job_id_for_{num}" for num in nums], [Singleton.get_state()] * n, controller_log=self._controller_log(),
+        )
+        try:
+            return collect(jobs, nums, job_overrides, run_dirs(self.config, nums), self.lost_after, self.RESULT_GRACE)
+        except BaseException:
+            self._abandon(jobs)
+            raise
+
+    def _abandon(self, jobs: Sequence[Any]) -> None:
+        """The sweep stops collecting (a signal): what becomes of the jobs it submitted."""
+
+
+class LocalLauncher(_CollectingLauncher):
+    """``hydra/launcher=submitit_local``: each job a local process, every job collected."""
+
+    _EXECUTOR = "local"
+    LOST_AFTER = 60.0
+    RESULT_GRACE = 2.0  # a local job writes its result file before its process ends
+
+    def _controller_log(self) -> Path | None:
+        from submitit.core.utils import JobPaths
+
+        return JobPaths.get_first_id_independent_folder(self.params["submitit_folder"]) / "controllers.log"
+
+    def _abandon(self, jobs: Sequence[Any]) -> None:
+        # Nobody collects the jobs any more: stop them (each run records "interrupted").
+        for job in jobs:
+            with contextlib.suppress(Exception):
+                if not job.done():
+                    job.cancel(check=False)
+
+
+class _SaidOnce(logging.Filter):
+    """submitit warns at every status query that SLURM's accounting (sacct) failed: once is enough."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.said = False
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        if "Bypassing sacct error" not in record.getMessage():
+            return True
+        if self.said:
+            return False
+        self.said = True
+        record.msg, record.args = record.getMessage() + " (said once for the sweep: without accounting, states come from squeue)", ()
+        return True
+
+
+class SlurmLauncher(_CollectingLauncher):
+    """``hydra/launcher=submitit_slurm``: a SLURM job array, every job collected.
+
+    A sweep stopped by a signal cancels the jobs it submitted (``scancel``
+    through submitit) and says so; with ``keep_jobs=true`` they go on and the
+    sweep names them and the command that cancels them.
+    """
+
+    _EXECUTOR = "slurm"
+    LOST_AFTER = 600.0
+
+    def __init__(self, lost_after: float | None = None, keep_jobs: bool = False, **params: Any) -> None:
+        self.keep_jobs = bool(keep_jobs)
+        super().__init__(lost_after=lost_after, **params)
+
+    def launch(self, job_overrides: Sequence[Sequence[str]], initial_job_idx: int) -> Sequence[JobReturn]:
+        once = _SaidOnce()
+        submitit_log = logging.getLogger("submitit")
+        submitit_log.addFilter(once)
+        try:
+            return super().launch(job_overrides, initial_job_idx)
+        finally:
+            submitit_log.removeFilter(once)
+
+    def _abandon(self, jobs: Sequence[Any]) -> None:
+        def unfinished(job: Any) -> bool:
+            try:
+                return not job.done()
+            except Exception:  # noqa: BLE001 - a job whose state cannot be read may still be there
+                return True
+
+        left = [j for j in jobs if unfinished(j)]
+        ids = [str(getattr(j, "job_id", "?")) for j in left]
+        if not left:
+            return
+        if self.keep_jobs:
+            print(f"mvsim: {len(left)} SLURM jobs go on (keep_jobs=true): {' '.join(ids)}; cancel them with: scancel {' '.join(ids)}", file=sys.stderr, flush=True)
+            return
+        cancelled, failed = [], []
+        for job, job_id in zip(left, ids):
+            try:
+                job.cancel(check=True)
+                cancelled.append(job_id)
+            except Exception as exc:  # noqa: BLE001 - said, with what to do
+                failed.append(f"{job_id} ({_last_line(str(exc)) or type(exc).__name__})")
+        if cancelled:
+            print(f"mvsim: cancelled {len(cancelled)} SLURM jobs of the sweep: {' '.join(cancelled)}", file=sys.stderr, flush=True)
+        if failed:
+            print(f"mvsim: could not cancel {', '.join(failed)}: scancel them", file=sys.stderr, flush=True)

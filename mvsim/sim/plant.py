@@ -1,0 +1,425 @@
+"""The mechanical system: a top-view microgripper and a soft object at its physical mass (paper Sec. 2).
+
+Internal units
+--------------
+The SI <-> internal conversion happens only in this module, through the
+constants below: length 1 um, time 1 ms, mass 1 mg; hence force 1 uN,
+velocity 1 mm/s, stiffness 1 N/m.
+
+Model
+-----
+- Gripper: a stage (x, y, rotation), two jaws that open and close
+  symmetrically along the gripper's y axis and a plunger sliding along the
+  gripper axis between them, each velocity-commanded through its actuator
+  model (:mod:`mvsim.sim.actuators`: ``ideal`` or ``piezo``), the jaws and the
+  plunger stopping at their travel limits. Each part's outline is a pymunk
+  shape in its own body frame; pymunk's point query gives the object
+  centre's distance to it and the contact normal (collision detection).
+- Object: a massless viscoelastic disc on the substrate
+  (:mod:`mvsim.sim.softobject`): per contact a Kelvin-Voigt element with an
+  optional Maxwell arm, adhesion with a JKR/DMT pull-off and a cohesive
+  zone, and Coulomb friction to the substrate; every physics step solves its
+  equilibrium exactly (implicit in the dashpots, exact in the arm).
+- Time: ``substeps`` fixed physics steps per control period. A period in
+  which no part can reach the object and the object is at rest and
+  unbonded is advanced at once: nothing in it could change.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pymunk
+
+from mvsim.sim.actuators import make_axes
+from mvsim.schema import GripperConfig, ObjectConfig, SceneConfig
+from mvsim.sim.geometry import GripperPose, disc_outline, rectangle, tips_centre, world_scene
+from mvsim.sim.scene import Scene
+from mvsim.sim.softobject import REST, Contact, ContactLaw, breaks, displacement, pull_off_force, settle
+
+# Internal units, in SI.
+LENGTH = 1e-6  # m
+TIME = 1e-3  # s
+MASS = 1e-6  # kg
+FORCE = MASS * LENGTH / TIME**2  # 1e-6 N
+VELOCITY = LENGTH / TIME  # 1e-3 m/s
+STIFFNESS = FORCE / LENGTH  # 1 N/m
+
+_SIDES = ("left", "right")
+_PARTS = ("left", "right", "plunger")  # the moving bodies, each one contact with the object
+_NO_FORCE = (0.0, 0.0)
+_LENGTH_VERTICES = 360  # outline vertices for the true length along the squeeze axis
+# Internal length: a part this much further from the object than it can travel in a period cannot
+# touch it in that period (the object's extent and the parts' travel are bounded on their own).
+_REACH_MARGIN = 1.0
+_FAR = -1e30  # internal length: the penetration of a part out of reach
+_ON_CORNER = 1e-6  # internal length (1 pm): a closest point this near a part's corner is on its edge
+
+
+@dataclass(frozen=True)
+class Command:
+    """Velocity commands in SI; positive ``jaw`` opens, positive ``plunger`` extends."""
+
+    vx: float = 0.0  # m/s, stage
+    vy: float = 0.0  # m/s, stage
+    omega: float = 0.0  # rad/s, stage rotation
+    jaw: float = 0.0  # m/s, each jaw, away from the axis
+    plunger: float = 0.0  # m/s
+
+
+@dataclass(frozen=True)
+class GroundTruth:
+    """What the physics knows, in SI: for logging, metrics and tests only."""
+
+    time: float  # s
+    pose: GripperPose
+    tips_centre: tuple[float, float]  # m
+    object_centre: tuple[float, float]  # m
+    object_length: float  # m, extent along the squeeze (gripper y) axis
+    contact_force: tuple[float, float]  # N, left and right jaw's squeeze force on the object at the sample (negative: adhesion pulling)
+    contact_force_mean: tuple[float, float]  # N, ... its impulse over the last control period, per time
+    contact_force_peak: tuple[float, float]  # N, ... the largest value at a physics step over that period
+    element_force: tuple[float, float]  # N, the object's elastic force (spring and Maxwell arm, no dashpot) at each jaw's contact
+    separation: tuple[float, float]  # m, a bonded surface's opening off its tip (the cohesive zone; 0: touching or no bond)
+    contact: tuple[bool, bool]  # left, right tip pressing on the object (a compressive contact)
+    bonded: tuple[bool, bool]  # left, right tip holding the object by adhesion
+    plunger_contact: bool
+    velocity: Command  # the actuators' actual velocities
+
+    @property
+    def force(self) -> float:
+        """The squeeze force: the two jaws' mean contact force now, N."""
+        return 0.5 * (self.contact_force[0] + self.contact_force[1])
+
+
+def substeps_per_period(sample_hz: float, max_step: float) -> int:
+    """The whole number of physics steps per control period, each at most ``max_step`` s."""
+    return max(1, math.ceil((1.0 / sample_hz) / max_step - 1e-9))
+
+
+def gripper_body_parts(g: GripperConfig) -> dict[str, np.ndarray]:
+    """Each moving body's outline in its own frame, m: a jaw with its tip as one bar (their inner
+    faces are one plane, so the object meets one face), inner face on the body's origin; the plunger."""
+    t1 = g.reach + g.tip_length / 2.0
+    a0 = g.reach - g.tip_length / 2.0 - g.jaw_length
+    front = g.reach - g.plunger_setback
+    return {
+        "left": rectangle(a0, t1, 0.0, g.jaw_width),
+        "right": rectangle(a0, t1, -g.jaw_width, 0.0),
+        "plunger": rectangle(front - g.plunger_length, front, -g.plunger_width / 2.0, g.plunger_width / 2.0),
+    }
+
+
+class Plant:
+    """The gripper and the object.
+
+    Parameters
+    ----------
+    gripper, obj : GripperConfig, ObjectConfig
+        Geometry, actuators and material, SI.
+    sample_hz : float
+        Control frequency, Hz; one :meth:`step` advances one period.
+    max_step : float
+        Largest physics step, s.
+    rng : numpy.random.Generator
+        The plant's own generator (tip-to-tip adhesion variation).
+    """
+
+    def __init__(self, gripper: GripperConfig, obj: ObjectConfig, sample_hz: float, max_step: float, rng: np.random.Generator):
+        self.g = gripper
+        self.obj = obj
+        self.substeps = substeps_per_period(sample_hz, max_step)
+        self.period = 1.0 / sample_hz
+        self.dt = self.period / self.substeps  # s
+        self._dt = self.dt / TIME  # internal
+        self._steps = 0
+        self._axes = make_axes([gripper.stage, gripper.stage, gripper.rotation, gripper.jaws, gripper.plunger], self.dt)
+        # Each part's outline as a pymunk shape in its own body frame (collision detection by point query).
+        frame = pymunk.Body(body_type=pymunk.Body.STATIC)
+        self._shapes = {}
+        for name, poly in gripper_body_parts(gripper).items():
+            shape = pymunk.Poly(frame, [tuple(p) for p in poly / LENGTH], radius=0.0)
+            shape.cache_bb()
+            self._shapes[name] = shape
+        self._corners = {name: [tuple(v) for v in shape.get_vertices()] for name, shape in self._shapes.items()}
+        self._jaw_gap = gripper.jaw_gap / LENGTH
+        self._plunger_pos = gripper.plunger_position / LENGTH
+        self._max_gap = gripper.max_jaw_gap / LENGTH
+        self._stroke = gripper.plunger_stroke / LENGTH
+        x, y, _ = gripper.position
+        self._stage_pose = (x / LENGTH, y / LENGTH, gripper.angle)  # internal, exact
+        self._moving = False
+        self._coasting: tuple[float, ...] | None = None  # settled axis velocities, internal
+        # The object.
+        self._radius = obj.diameter / 2.0 / LENGTH
+        self._centre = (obj.position[0] / LENGTH, obj.position[1] / LENGTH)
+        self._friction = obj.substrate_friction / FORCE
+        self._law = ContactLaw.of(obj, STIFFNESS, TIME).step(self._dt)
+        self._range = obj.adhesion.range / LENGTH
+        spread = rng.uniform(-obj.adhesion.variation, obj.adhesion.variation, size=2)
+        # N, each tip's pull-off on its face and on an edge (the plunger does not adhere: issue #22's model).
+        self.pull_off = {side: float(pull_off_force(obj) * (1.0 + s)) for side, s in zip(_SIDES, spread)}
+        edge = {side: float(pull_off_force(obj, edge=True) * (1.0 + s)) for side, s in zip(_SIDES, spread)}
+        self._contacts = {name: Contact(self.pull_off.get(name, 0.0) / FORCE, edge.get(name, 0.0) / FORCE) for name in _PARTS}
+        self._force_now = self._force_mean = self._force_peak = _NO_FORCE
+
+    # -- stepping ---------------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        """Simulated time, s."""
+        return self._steps * self.dt
+
+    def step(self, command: Command) -> None:
+        """Apply ``command`` for one control period (all substeps)."""
+        self._axes.command((command.vx, command.vy, command.omega, command.jaw, command.plunger))
+        near = self._within_reach()
+        if not near and self._at_rest() and not self._may_stop():
+            self._advance_free()
+            return
+        n = self.substeps
+        total, peak = [0.0, 0.0], [-math.inf, -math.inf]
+        now = _NO_FORCE
+        axes = self._axes
+        for _ in range(n):
+            if self._moving or not axes.at_rest():
+                self._move_actuators()
+            now = self._solve(near)
+            total[0] += now[0]
+            total[1] += now[1]
+            peak[0], peak[1] = max(peak[0], now[0]), max(peak[1], now[1])
+        self._steps += n
+        self._force_now = now
+        self._force_mean = (total[0] / n, total[1] / n)
+        self._force_peak = (peak[0], peak[1])
+
+    def _solve(self, near: tuple[str, ...]) -> tuple[float, float]:
+        """The object's equilibrium at the end of one physics step; each jaw's squeeze force (internal)."""
+        contacts, law, rng = self._contacts, self._law, self._range
+        K, memory, decay = law.K, law.memory, law.decay
+        geometry = self._penetrations(near)
+        terms = []
+        for name, p, nx, ny, edge in geometry:
+            c = contacts[name]
+            c.on_edge = edge
+            terms.append((p, nx, ny, K, decay * c.q - memory * c.u, c.hold()))
+        while True:
+            dx, dy = displacement(terms, self._friction)
+            # A bond pulled open past its cohesive zone lets go within the step: solve again without it.
+            # Of two, the weaker goes first: the tension that opens it rises in both alike.
+            opened = [(H, i) for i, (p, nx, ny, _, A, H) in enumerate(terms) if H > 0.0 and breaks(p - nx * dx - ny * dy, K, A, H, rng)]
+            if not opened:
+                break
+            i = min(opened)[1]
+            contacts[geometry[i][0]].bonded = False
+            p, nx, ny, _, A, _ = terms[i]
+            terms[i] = (p, nx, ny, K, A, 0.0)
+        for name, p, nx, ny, _ in geometry:
+            settle(contacts[name], law, p - nx * dx - ny * dy, (nx, ny), rng)
+        if len(geometry) < len(_PARTS):
+            for name, c in contacts.items():
+                if (c.u != 0.0 or c.q != 0.0 or c.bonded) and name not in near:
+                    settle(c, law, _FAR, c.normal, rng)
+                    if abs(c.u) < REST and abs(c.q) < REST * K:
+                        c.u = c.q = 0.0
+                        c.touching = False
+        if dx or dy:
+            cx, cy = self._centre
+            self._centre = (cx + dx, cy + dy)
+        left, right = contacts["left"], contacts["right"]
+        if not (left.force or right.force):
+            return _NO_FORCE
+        th = self._stage_pose[2]
+        s, co = math.sin(th), math.cos(th)
+        # Along each jaw's inward normal (towards the gripper axis): the squeeze it applies.
+        return (left.force * (left.normal[0] * s - left.normal[1] * co), -right.force * (right.normal[0] * s - right.normal[1] * co))
+
+    def _penetrations(self, names: tuple[str, ...]) -> list[tuple[str, float, float, float, bool]]:
+        """For each part: how deep the undeformed disc reaches into it (internal, negative: apart), the
+        normal from the part towards the object's centre (world), and whether it meets a corner of
+        the part (an edge, seen from above) rather than a face: pymunk's point query in the part's frame."""
+        bx, by, th = self._stage_pose
+        c, s = math.cos(th), math.sin(th)
+        cx, cy = self._centre
+        out = []
+        for name in names:
+            if name == "plunger":
+                ox, oy = bx + c * self._plunger_pos, by + s * self._plunger_pos
+            else:
+                off = self._jaw_gap if name == "left" else -self._jaw_gap
+                ox, oy = bx - s * off, by + c * off
+            dx, dy = cx - ox, cy - oy
+            q = self._shapes[name].point_query((c * dx + s * dy, -s * dx + c * dy))
+            gx, gy = q.gradient
+            px, py = q.point
+            edge = any(abs(px - vx) < _ON_CORNER and abs(py - vy) < _ON_CORNER for vx, vy in self._corners[name])
+            out.append((name, self._radius - q.distance, c * gx - s * gy, s * gx + c * gy, edge))
+        return out
+
+    def _at_rest(self) -> bool:
+        """The object carries no force, bond or deformation: nothing in it moves by itself."""
+        return not any(c.bonded or c.u or c.q or c.touching for c in self._contacts.values())
+
+    def _may_stop(self) -> bool:
+        """A jaw or the plunger could reach the end of its travel within this period (stepped: they stop there)."""
+        bound = self._axes.speed_bound()
+        if bound is None:
+            return True
+        T = self.period / TIME
+        vj, vp = bound[3] / VELOCITY * T, bound[4] / VELOCITY * T
+        return self._jaw_gap - vj < 0.0 or self._jaw_gap + vj > self._max_gap or self._plunger_pos - vp < 0.0 or self._plunger_pos + vp > self._stroke
+
+    def _within_reach(self) -> tuple[str, ...]:
+        """The parts that can touch the object within this period (the axes' speed bounds), or all."""
+        bound = self._axes.speed_bound()
+        if bound is None:
+            return _PARTS
+        T = self.period / TIME
+        vx, vy, w, vj, vp = bound[0] / VELOCITY, bound[1] / VELOCITY, bound[2] * TIME, bound[3] / VELOCITY, bound[4] / VELOCITY
+        ends = self._body_ends()
+        bx, by, th = self._stage_pose
+        c, s = math.cos(th), math.sin(th)
+        cx, cy = self._centre
+        gaps, reaches = {}, {}
+        for i, name in enumerate(_PARTS):
+            ex, ey = ends[i + 1]
+            world = [(ex + c * x - s * y, ey + s * x + c * y) for x, y in self._corners[name]]
+            v_axis = vj if name != "plunger" else vp
+            # Turning about the stage while the part moves out along its axis: the lever grows by that travel.
+            lever = max(math.hypot(x - bx, y - by) for x, y in world) + v_axis * T
+            reaches[name] = (math.hypot(vx, vy) + w * lever + v_axis) * T + _REACH_MARGIN
+            gaps[name] = -math.inf if self._contacts[name].bonded else _distance_outside(cx, cy, world) - self._radius
+        near = [name for name in _PARTS if gaps[name] <= reaches[name]]
+        if not near:
+            return ()
+        # A part that touches can push the object, no faster than itself, into the reach of another:
+        # every part within its own reach plus the farthest the near ones can carry the object.
+        carried = max(reaches[name] for name in near)
+        return tuple(name for name in _PARTS if gaps[name] <= reaches[name] + carried)
+
+    def _limited(self, velocity: list[float], gap: float, pos: float) -> tuple[float, ...]:
+        """Axis velocities in internal units, a jaw stopping on the axis and fully open, the plunger at its ends."""
+        dt = self._dt
+        vx, vy, w, vj, vp = velocity
+        vj, vp = vj / VELOCITY, vp / VELOCITY
+        vj = min(max(vj, -gap / dt), (self._max_gap - gap) / dt)
+        vp = min(max(vp, -pos / dt), (self._stroke - pos) / dt)
+        return (vx / VELOCITY, vy / VELOCITY, w * TIME, vj, vp)
+
+    def _body_ends(self) -> tuple[tuple[float, float], ...]:
+        """Where the actuators have the stage, the left and right jaws and the plunger (internal)."""
+        return body_origins(*self._stage_pose, self._jaw_gap, self._plunger_pos)
+
+    def _advance_free(self) -> None:
+        """A period out of the object's reach, the object at rest: the axes advance at once."""
+        n = self.substeps
+        vx, vy, w, vj, vp = self._limited(self._axes.advance(n), self._jaw_gap, self._plunger_pos)
+        T = n * self._dt
+        self._jaw_gap += vj * T
+        self._plunger_pos += vp * T
+        bx, by, th = self._stage_pose
+        self._stage_pose = (bx + vx * T, by + vy * T, th + w * T)
+        self._moving, self._coasting = True, None
+        self._steps += n
+        self._force_now = self._force_mean = self._force_peak = _NO_FORCE
+
+    def _move_actuators(self) -> None:
+        """Advance the axes by one physics step."""
+        dt = self._dt
+        coast = self._coasting
+        if coast is not None and self._axes.settled():
+            # Settled: the velocities stay, unless a jaw or the plunger would reach the end of its travel.
+            gap, pos = self._jaw_gap + coast[3] * dt, self._plunger_pos + coast[4] * dt
+            if 0.0 <= gap <= self._max_gap and 0.0 <= pos <= self._stroke:
+                self._jaw_gap, self._plunger_pos = gap, pos
+                bx, by, th = self._stage_pose
+                self._stage_pose = (bx + coast[0] * dt, by + coast[1] * dt, th + coast[2] * dt)
+                return
+        vx, vy, w, vj, vp = actual = self._limited(self._axes.update(), self._jaw_gap, self._plunger_pos)
+        self._jaw_gap += vj * dt
+        self._plunger_pos += vp * dt
+        bx, by, th = self._stage_pose
+        self._stage_pose = (bx + vx * dt, by + vy * dt, th + w * dt)
+        self._moving = any(actual)
+        # Coast only where the next step's mean velocity is this one's (a piezo settles, yet rings).
+        steady = self._axes.settled() and self._moving and actual == self._limited(self._axes.peek(), self._jaw_gap, self._plunger_pos)
+        self._coasting = actual if steady else None
+
+    # -- observation ------------------------------------------------------------------------
+    def cuts(self) -> list[tuple[float, float, float]]:
+        """The object's flattened patches: (nx, ny, indentation m), normal from the part into the object."""
+        return [(c.normal[0], c.normal[1], c.u * LENGTH) for c in self._contacts.values() if c.u > 0.0]
+
+    def object_outline(self, vertices: int = 96) -> np.ndarray:
+        """The object's outline (vertices, 2), m: the disc flattened where it is indented."""
+        c = self._centre
+        start = self._stage_pose[2] + math.pi / 2.0  # vertices on the squeeze axis
+        return disc_outline((c[0] * LENGTH, c[1] * LENGTH), self._radius * LENGTH, self.cuts(), vertices, start)
+
+    def pose(self) -> GripperPose:
+        bx, by, th = self._stage_pose
+        return GripperPose(bx * LENGTH, by * LENGTH, th, self._jaw_gap * LENGTH, self._plunger_pos * LENGTH)
+
+    def separation(self, side: str) -> float | None:
+        """A bonded surface's opening off its tip, m (None: no bond)."""
+        c = self._contacts[side]
+        return c.separation * LENGTH if c.bonded else None
+
+    def truth(self) -> GroundTruth:
+        """The ground truth now, SI."""
+        pose = self.pose()
+        outline_pts = self.object_outline(_LENGTH_VERTICES)
+        n = np.array([-math.sin(pose.angle), math.cos(pose.angle)])
+        proj = outline_pts @ n
+        th = pose.angle
+        elastic = []
+        for side, sign in (("left", 1.0), ("right", -1.0)):
+            c = self._contacts[side]
+            active = c.touching or c.bonded
+            elastic.append(c.elastic * sign * (c.normal[0] * math.sin(th) - c.normal[1] * math.cos(th)) * FORCE if active else 0.0)
+        vx, vy, w, vj, vp = self._limited(self._axes.velocity, self._jaw_gap, self._plunger_pos)
+        cx, cy = self._centre
+        left, right, plunger = (self._contacts[name] for name in _PARTS)
+        return GroundTruth(
+            time=self.time,
+            pose=pose,
+            tips_centre=tuple(float(v) for v in tips_centre(self.g, pose)),
+            object_centre=(cx * LENGTH, cy * LENGTH),
+            object_length=float(proj.max() - proj.min()),
+            contact_force=(self._force_now[0] * FORCE, self._force_now[1] * FORCE),
+            contact_force_mean=(self._force_mean[0] * FORCE, self._force_mean[1] * FORCE),
+            contact_force_peak=(self._force_peak[0] * FORCE, self._force_peak[1] * FORCE),
+            element_force=(elastic[0], elastic[1]),
+            separation=(left.separation * LENGTH if left.bonded else 0.0, right.separation * LENGTH if right.bonded else 0.0),
+            contact=(left.touching and left.force > 0.0, right.touching and right.force > 0.0),
+            bonded=(left.bonded, right.bonded),
+            plunger_contact=plunger.touching and plunger.force > 0.0,
+            velocity=Command(vx * VELOCITY, vy * VELOCITY, w / TIME, vj * VELOCITY, vp * VELOCITY),
+        )
+
+
+def body_origins(x: float, y: float, angle: float, jaw_gap: float, plunger: float) -> tuple[tuple[float, float], ...]:
+    """The origins of the stage, left jaw, right jaw and plunger bodies for a gripper pose, internal units."""
+    c, s = math.cos(angle), math.sin(angle)
+    return ((x, y), (x - s * jaw_gap, y + c * jaw_gap), (x + s * jaw_gap, y - c * jaw_gap), (x + c * plunger, y + s * plunger))
+
+
+def _distance_outside(px: float, py: float, poly: list[tuple[float, float]]) -> float:
+    """Distance from a point to a convex polygon, 0 inside it."""
+    n = len(poly)
+    inside, best = True, math.inf
+    area = sum(poly[i][0] * poly[(i + 1) % n][1] - poly[(i + 1) % n][0] * poly[i][1] for i in range(n))
+    for i in range(n):
+        (ax, ay), (bx, by) = poly[i], poly[(i + 1) % n]
+        ex, ey = bx - ax, by - ay
+        if (ex * (py - ay) - ey * (px - ax)) * area < 0.0:
+            inside = False
+        t = min(max(((px - ax) * ex + (py - ay) * ey) / (ex * ex + ey * ey), 0.0), 1.0)
+        best = min(best, math.hypot(px - ax - t * ex, py - ay - t * ey))
+    return 0.0 if inside else best
+
+
+def snapshot(plant: Plant, scene: SceneConfig) -> Scene:
+    """The plant's state as the renderer's plain geometry (plant -> scene)."""
+    return world_scene(plant.g, plant.pose(), plant.object_outline(scene.outline_vertices), plant.obj.position[2], scene)

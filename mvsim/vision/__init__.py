@@ -1,0 +1,1 @@
+"""Measurements from rendered frames only: positions, gap, contact, flat field, VBFM, resolution."""
