@@ -294,7 +294,7 @@ def test_object_centre_is_unbiased_under_noise(config):
 def test_the_approach_room_opens_as_the_object_clears_a_jaw():
     """Jaws 20 px wide at v = -100 and +100, fronts at u = 0; the object (reach 50 px) ahead at u = 200."""
     from mvsim.control.episode import approach_room
-    from mvsim.vision.pipeline import Box, Jaws
+    from mvsim.vision.features import Box, Jaws
 
     box = Box(0, 1, 0, 1)
     jaws = Jaws(front_u=0.0, upper_v=-100.0, lower_v=100.0, upper_box=box, lower_box=box, level=20.0)

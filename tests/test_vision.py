@@ -5,7 +5,8 @@ from mvsim.imaging.camera import Camera
 from mvsim.schema import Config, GapMethod
 from mvsim.sim.geometry import GripperPose, aligned_pose, initial_scene, plane_z, tips_centre
 from mvsim.imaging.render import Renderer
-from mvsim.vision.pipeline import Vision, VisionError
+from mvsim.vision.pipeline import Vision
+from mvsim.vision.features import VisionError
 
 
 @pytest.fixture

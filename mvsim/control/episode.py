@@ -25,7 +25,8 @@ from mvsim.imaging.render import Renderer
 from mvsim.sim.scene import Scene
 from mvsim.schema.seeding import component_rng
 from mvsim.vision.vbfm import Calibration
-from mvsim.vision.pipeline import FLAT_FIELD_FRAMES, Gap, Jaws, View, Vision, VisionError
+from mvsim.vision.pipeline import FLAT_FIELD_FRAMES, Vision
+from mvsim.vision.features import Gap, Jaws, View, VisionError
 
 STOP = Command()
 MIN_TIMEOUT_PERIODS = 20

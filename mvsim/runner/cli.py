@@ -35,7 +35,6 @@ from mvsim.data.rundir import RunDirError, Status
 from mvsim.runner import guard, sweep
 from mvsim.runner.configure import _one_line
 from mvsim.runner.execute import RunFailed, execute
-from mvsim.runner.registry import register_configs
 from mvsim.schema import ConfigError
 from mvsim.schema.cmdline import EXIT_FAILED, EXIT_OK, os_error
 from mvsim.schema.cmdline import EXIT_INPUT as EXIT_CONFIG
@@ -43,7 +42,6 @@ from mvsim.schema.cmdline import EXIT_INPUT as EXIT_CONFIG
 log = logging.getLogger("mvsim")
 
 
-register_configs()
 
 
 @hydra.main(version_base="1.3", config_path="pkg://mvsim.conf", config_name="config")

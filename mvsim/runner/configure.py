@@ -17,6 +17,9 @@ from mvsim.runner.registry import register_configs
 from mvsim.runner.validate import validate
 from mvsim.schema import Config, ConfigError
 
+# Hydra composes against the schemas: registered once this module, which every composition goes through, is imported.
+register_configs()
+
 TASK_NAMES = ("calibration", "episode", "preview", "stability")  # mvsim.runner.execute.TASKS runs each
 _SCHEMA = OmegaConf.structured(Config)
 
