@@ -41,8 +41,10 @@ from mcap.writer import CompressionType, Writer
 
 from mvsim.vision import vbfm
 from mvsim.runner.configure import build_config
-from mvsim.control.episode import Loop, episode_stages
-from mvsim.sim.plant import LENGTH, Plant, body_origins
+from mvsim.control.episode import Loop
+from mvsim.control.stages import episode_stages
+from mvsim.sim.plant import LENGTH, Plant
+from mvsim.sim.bodies import body_origins
 from mvsim.data.recorder import Recorder, image_policy
 from mvsim.imaging.sensor import illumination_map
 

@@ -24,7 +24,8 @@ from hydra import compose, initialize_config_module
 
 from mvsim.vision import vbfm
 from mvsim.runner.configure import build_config
-from mvsim.control.episode import Loop, episode_stages
+from mvsim.control.episode import Loop
+from mvsim.control.stages import episode_stages
 from mvsim.data.recorder import Recorder, image_policy
 
 

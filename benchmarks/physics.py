@@ -13,7 +13,8 @@ import time
 
 from mvsim.schema import Config
 from mvsim.sim.geometry import aligned_pose
-from mvsim.sim.plant import Command, Plant
+from mvsim.sim.state import Command
+from mvsim.sim.plant import Plant
 from mvsim.schema.seeding import component_rng
 
 

@@ -6,9 +6,11 @@ import numpy as np
 import pytest
 from omegaconf import OmegaConf
 
-from mvsim.sim.actuators import MODELS, SNAP, IdealAxes, MixedAxes, PiezoAxes, PiezoAxis, bouc_wen, make_axes, piezo_reach
+from mvsim.sim.actuators import MODELS, SNAP, IdealAxes, MixedAxes, make_axes
+from mvsim.sim.piezo import PiezoAxes, PiezoAxis, bouc_wen, piezo_reach
 from mvsim.schema import ActuatorConfig, Config, CreepConfig, GripperConfig, HysteresisConfig, PiezoConfig
-from mvsim.sim.plant import Command, Plant
+from mvsim.sim.state import Command
+from mvsim.sim.plant import Plant
 from mvsim.schema.seeding import component_rng
 
 from test_plant import aligned_config

@@ -29,7 +29,8 @@ from omegaconf import OmegaConf
 
 from mvsim.runner import guard, launchers
 from mvsim.data import rundir
-from mvsim.runner.launchers import FailedJob, LocalConf, SlurmConf, collect
+from mvsim.runner.collect import FailedJob, collect
+from mvsim.runner.launchers import LocalConf, SlurmConf
 
 from conftest import MVSIM, wait_until
 

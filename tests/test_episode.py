@@ -7,7 +7,8 @@ import pytest
 from mcap.reader import make_reader
 
 from mvsim.vision import vbfm
-from mvsim.control.episode import Loop, episode_stages
+from mvsim.control.episode import Loop
+from mvsim.control.stages import episode_stages
 from mvsim.sim.plant import snapshot
 from mvsim.data.recorder import Memory, read_frames, read_metadata, read_state
 from mvsim.sim.scene import Scene

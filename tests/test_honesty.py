@@ -9,7 +9,8 @@ import pandas as pd
 import pytest
 
 from mvsim.vision import vbfm
-from mvsim.control.episode import Loop, episode_stages
+from mvsim.control.episode import Loop
+from mvsim.control.stages import episode_stages
 from mvsim.sim.plant import Plant, snapshot
 from mvsim.data.recorder import Memory, to_frame
 from mvsim.imaging.render import Renderer

@@ -108,7 +108,8 @@ def test_a_noisy_run_is_stored_as_radiance_and_read_back_to_the_same_bytes(overr
     playback and the report read through): equal to the bit, from the radiance and the noise
     draws, every frame or every third, at a fraction of the noisy frames' size."""
     from mvsim.vision import vbfm
-    from mvsim.control.episode import Loop, episode_stages
+    from mvsim.control.episode import Loop
+    from mvsim.control.stages import episode_stages
     from mvsim.data.recorder import RADIANCE_TOPIC, Recorder, read_frames
     from mvsim.schema import Stage
 

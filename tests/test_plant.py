@@ -5,7 +5,8 @@ import pytest
 
 from mvsim.schema import Config, SceneConfig
 from mvsim.sim.geometry import aligned_pose, to_world
-from mvsim.sim.plant import Command, Plant, snapshot, substeps_per_period
+from mvsim.sim.state import Command
+from mvsim.sim.plant import Plant, snapshot, substeps_per_period
 from mvsim.sim.softobject import mass, pull_off_force
 from mvsim.schema.seeding import component_rng
 from mvsim.runner.validate import linear_squeeze_range
@@ -372,7 +373,8 @@ def test_periods_out_of_reach_are_skipped_and_change_nothing(config, monkeypatch
     the same truth every period (to rounding), the first contact in the same period, and the skip taken."""
     from mvsim.vision import vbfm
     from mvsim.schema import Stage
-    from mvsim.control.episode import Loop, episode_stages
+    from mvsim.control.episode import Loop
+    from mvsim.control.stages import episode_stages
     from mvsim.data.recorder import Memory
 
     def truths(skip: bool):

@@ -178,7 +178,8 @@ def test_exposure_step_stuck_and_shifted_frames_act_in_their_windows_only():
 
 def test_faults_are_recorded_and_a_lost_frame_holds_the_axes(config):
     from mvsim.vision import vbfm
-    from mvsim.control.episode import Loop, episode_stages
+    from mvsim.control.episode import Loop
+    from mvsim.control.stages import episode_stages
     from mvsim.data.recorder import Memory, to_frame
 
     cfg = config("faults.drop_rate=0.3", "faults.exposure.start=0.5", "faults.exposure.duration=0.5", "faults.exposure.factor=0.8")
@@ -293,7 +294,7 @@ def test_object_centre_is_unbiased_under_noise(config):
 # -- closed loop -------------------------------------------------------------------------------
 def test_the_approach_room_opens_as_the_object_clears_a_jaw():
     """Jaws 20 px wide at v = -100 and +100, fronts at u = 0; the object (reach 50 px) ahead at u = 200."""
-    from mvsim.control.episode import approach_room
+    from mvsim.control.stages import approach_room
     from mvsim.vision.features import Box, Jaws
 
     box = Box(0, 1, 0, 1)
@@ -328,7 +329,8 @@ def test_the_approach_from_below_touches_nothing_and_settles_in_time(config, ang
     No margin: at -0.2 rad the stage settles in 0.5 s, the bound, and a period more (the rule
     before the swept band's chord, 0.533 s) fails."""
     from mvsim.control import metrics
-    from mvsim.control.episode import GripperPosition, Loop
+    from mvsim.control.stages import GripperPosition
+    from mvsim.control.episode import Loop
     from mvsim.data.recorder import Memory, to_frame
 
     cfg = config(f"gripper.angle={angle}", "+start=below", "camera=microscope", "camera.blur_sigma=2")
@@ -353,7 +355,8 @@ def test_the_episode_meets_the_paper_bounds_under_realistic_images(config, overr
     from mvsim.reporting import robustness
     from mvsim.data.recorder import Memory
     from mvsim.runner.tasks import episode_calibration, episode_metrics
-    from mvsim.control.episode import Loop, episode_stages
+    from mvsim.control.episode import Loop
+    from mvsim.control.stages import episode_stages
 
     cfg = config(*overrides, "hold.duration=1.0")
     cal = episode_calibration(cfg, tmp_path)
@@ -369,8 +372,9 @@ def test_the_episode_meets_the_paper_bounds_under_realistic_images(config, overr
 def test_the_jaws_stop_before_the_nearer_one_touches_an_object_off_their_mid_line(config, tmp_path):
     """The gripper stage may leave the object off the jaws' mid-line (0.5 px in the initial view is
     2 um): closing on G1 would press the nearer jaw into it; the jaw stage must not."""
-    from mvsim.control.episode import CameraControl, GripperPosition, JawPosition, Loop, StageBase, Step
-    from mvsim.sim.plant import Command
+    from mvsim.control.stages import CameraControl, GripperPosition, JawPosition
+    from mvsim.control.episode import Loop, StageBase, Step
+    from mvsim.sim.state import Command
     from mvsim.data.recorder import Memory, to_frame
     from mvsim.runner.tasks import episode_calibration
 

@@ -28,88 +28,63 @@ Model
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 import pymunk
 
-from mvsim.sim.actuators import make_axes
 from mvsim.schema import GripperConfig, ObjectConfig, SceneConfig
-from mvsim.sim.geometry import GripperPose, disc_outline, rectangle, tips_centre, world_scene
+from mvsim.sim.actuators import make_axes
+from mvsim.sim.bodies import body_origins, distance_outside, gripper_body_parts
+from mvsim.sim.geometry import GripperPose, disc_outline, tips_centre, world_scene
 from mvsim.sim.scene import Scene
 from mvsim.sim.softobject import REST, Contact, ContactLaw, breaks, displacement, pull_off_force, settle
+from mvsim.sim.state import Command, GroundTruth
 
 # Internal units, in SI.
 LENGTH = 1e-6  # m
+
+
 TIME = 1e-3  # s
+
+
 MASS = 1e-6  # kg
+
+
 FORCE = MASS * LENGTH / TIME**2  # 1e-6 N
+
+
 VELOCITY = LENGTH / TIME  # 1e-3 m/s
+
+
 STIFFNESS = FORCE / LENGTH  # 1 N/m
 
+
 _SIDES = ("left", "right")
+
+
 _PARTS = ("left", "right", "plunger")  # the moving bodies, each one contact with the object
+
+
 _NO_FORCE = (0.0, 0.0)
+
+
 _LENGTH_VERTICES = 360  # outline vertices for the true length along the squeeze axis
+
+
 # Internal length: a part this much further from the object than it can travel in a period cannot
 # touch it in that period (the object's extent and the parts' travel are bounded on their own).
 _REACH_MARGIN = 1.0
+
+
 _FAR = -1e30  # internal length: the penetration of a part out of reach
+
+
 _ON_CORNER = 1e-6  # internal length (1 pm): a closest point this near a part's corner is on its edge
-
-
-@dataclass(frozen=True)
-class Command:
-    """Velocity commands in SI; positive ``jaw`` opens, positive ``plunger`` extends."""
-
-    vx: float = 0.0  # m/s, stage
-    vy: float = 0.0  # m/s, stage
-    omega: float = 0.0  # rad/s, stage rotation
-    jaw: float = 0.0  # m/s, each jaw, away from the axis
-    plunger: float = 0.0  # m/s
-
-
-@dataclass(frozen=True)
-class GroundTruth:
-    """What the physics knows, in SI: for logging, metrics and tests only."""
-
-    time: float  # s
-    pose: GripperPose
-    tips_centre: tuple[float, float]  # m
-    object_centre: tuple[float, float]  # m
-    object_length: float  # m, extent along the squeeze (gripper y) axis
-    contact_force: tuple[float, float]  # N, left and right jaw's squeeze force on the object at the sample (negative: adhesion pulling)
-    contact_force_mean: tuple[float, float]  # N, ... its impulse over the last control period, per time
-    contact_force_peak: tuple[float, float]  # N, ... the largest value at a physics step over that period
-    element_force: tuple[float, float]  # N, the object's elastic force (spring and Maxwell arm, no dashpot) at each jaw's contact
-    separation: tuple[float, float]  # m, a bonded surface's opening off its tip (the cohesive zone; 0: touching or no bond)
-    contact: tuple[bool, bool]  # left, right tip pressing on the object (a compressive contact)
-    bonded: tuple[bool, bool]  # left, right tip holding the object by adhesion
-    plunger_contact: bool
-    velocity: Command  # the actuators' actual velocities
-
-    @property
-    def force(self) -> float:
-        """The squeeze force: the two jaws' mean contact force now, N."""
-        return 0.5 * (self.contact_force[0] + self.contact_force[1])
 
 
 def substeps_per_period(sample_hz: float, max_step: float) -> int:
     """The whole number of physics steps per control period, each at most ``max_step`` s."""
     return max(1, math.ceil((1.0 / sample_hz) / max_step - 1e-9))
-
-
-def gripper_body_parts(g: GripperConfig) -> dict[str, np.ndarray]:
-    """Each moving body's outline in its own frame, m: a jaw with its tip as one bar (their inner
-    faces are one plane, so the object meets one face), inner face on the body's origin; the plunger."""
-    t1 = g.reach + g.tip_length / 2.0
-    a0 = g.reach - g.tip_length / 2.0 - g.jaw_length
-    front = g.reach - g.plunger_setback
-    return {
-        "left": rectangle(a0, t1, 0.0, g.jaw_width),
-        "right": rectangle(a0, t1, -g.jaw_width, 0.0),
-        "plunger": rectangle(front - g.plunger_length, front, -g.plunger_width / 2.0, g.plunger_width / 2.0),
-    }
 
 
 class Plant:
@@ -289,7 +264,7 @@ class Plant:
             # Turning about the stage while the part moves out along its axis: the lever grows by that travel.
             lever = max(math.hypot(x - bx, y - by) for x, y in world) + v_axis * T
             reaches[name] = (math.hypot(vx, vy) + w * lever + v_axis) * T + _REACH_MARGIN
-            gaps[name] = -math.inf if self._contacts[name].bonded else _distance_outside(cx, cy, world) - self._radius
+            gaps[name] = -math.inf if self._contacts[name].bonded else distance_outside(cx, cy, world) - self._radius
         near = [name for name in _PARTS if gaps[name] <= reaches[name]]
         if not near:
             return ()
@@ -397,27 +372,6 @@ class Plant:
             plunger_contact=plunger.touching and plunger.force > 0.0,
             velocity=Command(vx * VELOCITY, vy * VELOCITY, w / TIME, vj * VELOCITY, vp * VELOCITY),
         )
-
-
-def body_origins(x: float, y: float, angle: float, jaw_gap: float, plunger: float) -> tuple[tuple[float, float], ...]:
-    """The origins of the stage, left jaw, right jaw and plunger bodies for a gripper pose, internal units."""
-    c, s = math.cos(angle), math.sin(angle)
-    return ((x, y), (x - s * jaw_gap, y + c * jaw_gap), (x + s * jaw_gap, y - c * jaw_gap), (x + c * plunger, y + s * plunger))
-
-
-def _distance_outside(px: float, py: float, poly: list[tuple[float, float]]) -> float:
-    """Distance from a point to a convex polygon, 0 inside it."""
-    n = len(poly)
-    inside, best = True, math.inf
-    area = sum(poly[i][0] * poly[(i + 1) % n][1] - poly[(i + 1) % n][0] * poly[i][1] for i in range(n))
-    for i in range(n):
-        (ax, ay), (bx, by) = poly[i], poly[(i + 1) % n]
-        ex, ey = bx - ax, by - ay
-        if (ex * (py - ay) - ey * (px - ax)) * area < 0.0:
-            inside = False
-        t = min(max(((px - ax) * ex + (py - ay) * ey) / (ex * ex + ey * ey), 0.0), 1.0)
-        best = min(best, math.hypot(px - ax - t * ex, py - ay - t * ey))
-    return 0.0 if inside else best
 
 
 def snapshot(plant: Plant, scene: SceneConfig) -> Scene:

@@ -8,7 +8,7 @@ from mvsim.imaging.camera import Camera
 from mvsim.runner.validate.checks import _less, _require
 from mvsim.runner.validate.limits import LINEAR_MARGIN, linear_squeeze_range
 from mvsim.schema import Config
-from mvsim.sim.actuators import piezo_reach
+from mvsim.sim.piezo import piezo_reach
 from mvsim.sim.geometry import GripperPose, aligned_pose, gripper_local_parts, plane_z, to_world
 
 # What mvsim.vision.pipeline assumes of the grey levels: dark parts on a bright backlight.
@@ -65,7 +65,7 @@ def _relations(cfg: Config, closed_loop: bool) -> None:
         "gripper.jaw_gap": f"must be <= gripper.max_jaw_gap {grip.max_jaw_gap:g} m (got {grip.jaw_gap!r})",
         "gripper.max_jaw_gap": f"must be >= gripper.jaw_gap {grip.jaw_gap:g} m (got {grip.max_jaw_gap!r})",
     })
-    # A piezo axis reaches no further than its stroke allows, less the hysteresis it saturates (mvsim.sim.actuators.piezo_reach).
+    # A piezo axis reaches no further than its stroke allows, less the hysteresis it saturates (mvsim.sim.piezo.piezo_reach).
     if grip.jaws.model == "piezo":
         p = grip.jaws.piezo
         travel, reach = grip.jaw_gap - radius - cfg.jaw_position.target_gap, piezo_reach(p)
