@@ -5,15 +5,14 @@ import math
 import numpy as np
 import pytest
 from omegaconf import OmegaConf
+from test_plant import aligned_config
 
+from mvsim.schema import ActuatorConfig, Config, CreepConfig, GripperConfig, HysteresisConfig, PiezoConfig
+from mvsim.schema.seeding import component_rng
 from mvsim.sim.actuators import MODELS, SNAP, IdealAxes, MixedAxes, make_axes
 from mvsim.sim.piezo import PiezoAxes, PiezoAxis, bouc_wen, piezo_reach
-from mvsim.schema import ActuatorConfig, Config, CreepConfig, GripperConfig, HysteresisConfig, PiezoConfig
-from mvsim.sim.state import Command
 from mvsim.sim.plant import Plant
-from mvsim.schema.seeding import component_rng
-
-from test_plant import aligned_config
+from mvsim.sim.state import Command
 
 
 class LagAxes:

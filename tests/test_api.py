@@ -9,11 +9,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import MVSIM, run_mvsim
 
 import mvsim
 from mvsim.schema import ConfigError
-
-from conftest import MVSIM, run_mvsim
 
 EXAMPLES = Path(__file__).parents[1] / "examples"
 

@@ -5,17 +5,16 @@ import time
 
 import numpy as np
 import pytest
+from conftest import run_mvsim
 from omegaconf import OmegaConf
 
 import mvsim
-from mvsim.runner import configure as api
-from mvsim.vision import vbfm
 from mvsim.app import params as P
 from mvsim.app.worker import Job
-from mvsim.schema import ConfigError
 from mvsim.data.recorder import image_file, read_frames
-
-from conftest import run_mvsim
+from mvsim.runner import configure as api
+from mvsim.schema import ConfigError
+from mvsim.vision import vbfm
 
 
 @pytest.mark.parametrize("overrides", [

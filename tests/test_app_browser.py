@@ -22,11 +22,10 @@ from types import SimpleNamespace
 import cv2
 import numpy as np
 import pytest
+from conftest import run_mvsim
 
 import mvsim
 from mvsim.vision import vbfm
-
-from conftest import run_mvsim
 
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 # Without the networking flags Chromium keeps dialling Google's hosts, which this machine refuses.

@@ -20,13 +20,13 @@ import pytest
 import yaml
 from omegaconf import DictConfig, OmegaConf
 
-from mvsim.runner import check
-from mvsim.data import playback
 from mvsim import reporting as report
-from mvsim.vision import vbfm
-from mvsim.runner.configure import _one_line
+from mvsim.data import playback
+from mvsim.runner import check
 from mvsim.runner.cli import run_command
+from mvsim.runner.configure import _one_line
 from mvsim.schema import Config
+from mvsim.vision import vbfm
 
 CAL = "vbfm.calibration={inputs}/cal"
 DIR = "--config-dir {inputs}/conf"

@@ -2,9 +2,8 @@ import numpy as np
 import pytest
 
 from mvsim.imaging.camera import Camera
-from mvsim.schema import CameraConfig
+from mvsim.schema import CameraConfig, GripperConfig
 from mvsim.sim.geometry import plane_z
-from mvsim.schema import GripperConfig
 
 
 @pytest.fixture

@@ -55,7 +55,8 @@ def test_playback_with_the_overlay_writes_a_frame_of_its_own(tmp_path):
 def test_the_progress_bar_counts_the_episodes_periods_not_the_calibrations(monkeypatch):
     import io
 
-    from mvsim.runner import execute as cli, tasks
+    from mvsim.runner import execute as cli
+    from mvsim.runner import tasks
 
     class Terminal(io.StringIO):
         def isatty(self):

@@ -21,18 +21,17 @@ from pathlib import Path
 import cloudpickle
 import pytest
 import submitit
+from conftest import MVSIM, wait_until
 from hydra import compose, initialize_config_module
 from hydra.core.config_store import ConfigStore
 from hydra.core.utils import JobReturn, JobStatus
 from hydra_plugins.hydra_submitit_launcher.config import LocalQueueConf, SlurmQueueConf
 from omegaconf import OmegaConf
 
-from mvsim.runner import guard, launchers
 from mvsim.data import rundir
+from mvsim.runner import guard, launchers
 from mvsim.runner.collect import FailedJob, collect
 from mvsim.runner.launchers import LocalConf, SlurmConf
-
-from conftest import MVSIM, wait_until
 
 # The job bodies below are defined here: submit them by value, the job processes cannot import this file.
 cloudpickle.register_pickle_by_value(sys.modules[__name__])

@@ -1,9 +1,8 @@
 import pytest
+from conftest import run_mvsim
 from omegaconf import OmegaConf
 
 from mvsim.schema import Config, ConfigError, GapMethod, Stage
-
-from conftest import run_mvsim
 
 GROUP_OPTIONS = {
     "camera": ["ideal", "microscope"],

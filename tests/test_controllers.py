@@ -1,7 +1,7 @@
 import pytest
 
+from mvsim.control.controllers import PI, REGISTRY, ImprovedPID, IncrementalPID, P, PositionalPID, gains_for, make_controller
 from mvsim.schema import ControllerStageConfig, GainOverrides, PIDGains
-from mvsim.control.controllers import REGISTRY, IncrementalPID, ImprovedPID, P, PI, PositionalPID, gains_for, make_controller
 
 
 def test_registry_names():

@@ -4,17 +4,16 @@ import math
 
 import numpy as np
 import pytest
+from conftest import MVSIM, run_mvsim
 from mcap.reader import make_reader
 
-from mvsim.vision import vbfm
 from mvsim.control.episode import Loop
 from mvsim.control.stages import episode_stages
-from mvsim.sim.plant import snapshot
 from mvsim.data.recorder import Memory, read_frames, read_metadata, read_state
-from mvsim.sim.scene import Scene
 from mvsim.runner.tasks import calibrate
-
-from conftest import MVSIM, run_mvsim
+from mvsim.sim.plant import snapshot
+from mvsim.sim.scene import Scene
+from mvsim.vision import vbfm
 
 SECTIONS = {
     "gripper_position": {"settling_time_x_s", "settling_time_y_s", "steady_state_error_x_px", "steady_state_error_y_px", "overshoot_x_px", "overshoot_y_px"},

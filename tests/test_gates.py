@@ -6,7 +6,6 @@ from importlib.resources import files
 
 import pytest
 import yaml
-
 from conftest import MVSIM, run_mvsim
 
 pytestmark = pytest.mark.slow  # one episode per gate

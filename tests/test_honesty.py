@@ -8,14 +8,14 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from mvsim.vision import vbfm
 from mvsim.control.episode import Loop
 from mvsim.control.stages import episode_stages
-from mvsim.sim.plant import Plant, snapshot
 from mvsim.data.recorder import Memory, to_frame
 from mvsim.imaging.render import Renderer
-from mvsim.sim.scene import Scene, Shape
 from mvsim.schema.seeding import component_rng
+from mvsim.sim.plant import Plant, snapshot
+from mvsim.sim.scene import Scene
+from mvsim.vision import vbfm
 
 # A fixed VBFM line: the automatic calibration pairs the truth with the images by design.
 FIXED = ["vbfm.calibration=paper", "hold.duration=0.5"]

@@ -11,13 +11,12 @@ import time
 from pathlib import Path
 
 import pytest
+from conftest import MVSIM, run_mvsim, wait_until
 
 import mvsim
 from mvsim.data import runs
 from mvsim.data.recorder import scan_state
 from mvsim.reporting import build
-
-from conftest import MVSIM, run_mvsim, wait_until
 
 QUICK = ["record.images=none", "vbfm.calibration=paper"]
 

@@ -7,9 +7,9 @@ import pytest
 from mcap.reader import make_reader
 
 import mvsim
-from mvsim.schema import fields
 from mvsim.data.foxglove_layout import layout_json, shipped
 from mvsim.data.recorder import CALIBRATION_TOPIC, IMAGE_TOPIC, STATE_TOPIC
+from mvsim.schema import fields
 
 
 @pytest.fixture(scope="module")
@@ -107,11 +107,11 @@ def test_a_noisy_run_is_stored_as_radiance_and_read_back_to_the_same_bytes(overr
     """The frames the loop measured, read back from images.mcap by read_frames (which the API,
     playback and the report read through): equal to the bit, from the radiance and the noise
     draws, every frame or every third, at a fraction of the noisy frames' size."""
-    from mvsim.vision import vbfm
     from mvsim.control.episode import Loop
     from mvsim.control.stages import episode_stages
     from mvsim.data.recorder import RADIANCE_TOPIC, Recorder, read_frames
     from mvsim.schema import Stage
+    from mvsim.vision import vbfm
 
     cfg = config(*overrides)
     recorder = Recorder(tmp_path, every)

@@ -3,13 +3,13 @@ import math
 import numpy as np
 import pytest
 
+from mvsim.runner.validate import linear_squeeze_range
 from mvsim.schema import Config, SceneConfig
+from mvsim.schema.seeding import component_rng
 from mvsim.sim.geometry import aligned_pose, to_world
-from mvsim.sim.state import Command
 from mvsim.sim.plant import Plant, snapshot, substeps_per_period
 from mvsim.sim.softobject import mass, pull_off_force
-from mvsim.schema.seeding import component_rng
-from mvsim.runner.validate import linear_squeeze_range
+from mvsim.sim.state import Command
 
 
 def aligned_config(stiffness=2.7778, diameter=500e-6, clearance=5e-6) -> Config:
@@ -371,11 +371,11 @@ def test_a_bond_pulls_off_at_its_force_and_lets_go_past_its_cohesive_zone():
 def test_periods_out_of_reach_are_skipped_and_change_nothing(config, monkeypatch, stop):
     """The episode up to contact and through it, with and without the out-of-reach periods skipped:
     the same truth every period (to rounding), the first contact in the same period, and the skip taken."""
-    from mvsim.vision import vbfm
-    from mvsim.schema import Stage
     from mvsim.control.episode import Loop
     from mvsim.control.stages import episode_stages
     from mvsim.data.recorder import Memory
+    from mvsim.schema import Stage
+    from mvsim.vision import vbfm
 
     def truths(skip: bool):
         if not skip:

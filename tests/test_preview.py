@@ -2,7 +2,6 @@ import json
 
 import cv2
 import pytest
-
 from conftest import run_mvsim
 
 

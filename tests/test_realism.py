@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 from mvsim.imaging.camera import Camera
+from mvsim.imaging.render import Renderer
+from mvsim.imaging.sensor import illumination_map
 from mvsim.schema import FaultsConfig, IlluminationConfig, SensorConfig
 from mvsim.sim.faults import Faults
 from mvsim.sim.geometry import aligned_pose, initial_scene, plane_z, rectangle
-from mvsim.imaging.render import Renderer
-from mvsim.imaging.sensor import illumination_map
 from mvsim.sim.scene import Scene, Shape
 from mvsim.vision.pipeline import Vision
 
@@ -177,10 +177,10 @@ def test_exposure_step_stuck_and_shifted_frames_act_in_their_windows_only():
 
 
 def test_faults_are_recorded_and_a_lost_frame_holds_the_axes(config):
-    from mvsim.vision import vbfm
     from mvsim.control.episode import Loop
     from mvsim.control.stages import episode_stages
     from mvsim.data.recorder import Memory, to_frame
+    from mvsim.vision import vbfm
 
     cfg = config("faults.drop_rate=0.3", "faults.exposure.start=0.5", "faults.exposure.duration=0.5", "faults.exposure.factor=0.8")
     loop = Loop(cfg, vbfm.PAPER, Memory())
@@ -329,8 +329,8 @@ def test_the_approach_from_below_touches_nothing_and_settles_in_time(config, ang
     No margin: at -0.2 rad the stage settles in 0.5 s, the bound, and a period more (the rule
     before the swept band's chord, 0.533 s) fails."""
     from mvsim.control import metrics
-    from mvsim.control.stages import GripperPosition
     from mvsim.control.episode import Loop
+    from mvsim.control.stages import GripperPosition
     from mvsim.data.recorder import Memory, to_frame
 
     cfg = config(f"gripper.angle={angle}", "+start=below", "camera=microscope", "camera.blur_sigma=2")
@@ -352,11 +352,11 @@ def test_the_approach_from_below_touches_nothing_and_settles_in_time(config, ang
     ["camera=microscope", "actuator=piezo", "controller/force=improved_pid_piezo"],
 ], ids=lambda o: " ".join(o))
 def test_the_episode_meets_the_paper_bounds_under_realistic_images(config, overrides, tmp_path):
-    from mvsim.reporting import robustness
-    from mvsim.data.recorder import Memory
-    from mvsim.runner.tasks import episode_calibration, episode_metrics
     from mvsim.control.episode import Loop
     from mvsim.control.stages import episode_stages
+    from mvsim.data.recorder import Memory
+    from mvsim.reporting import robustness
+    from mvsim.runner.tasks import episode_calibration, episode_metrics
 
     cfg = config(*overrides, "hold.duration=1.0")
     cal = episode_calibration(cfg, tmp_path)
@@ -372,11 +372,11 @@ def test_the_episode_meets_the_paper_bounds_under_realistic_images(config, overr
 def test_the_jaws_stop_before_the_nearer_one_touches_an_object_off_their_mid_line(config, tmp_path):
     """The gripper stage may leave the object off the jaws' mid-line (0.5 px in the initial view is
     2 um): closing on G1 would press the nearer jaw into it; the jaw stage must not."""
-    from mvsim.control.stages import CameraControl, GripperPosition, JawPosition
     from mvsim.control.episode import Loop, StageBase, Step
-    from mvsim.sim.state import Command
+    from mvsim.control.stages import CameraControl, GripperPosition, JawPosition
     from mvsim.data.recorder import Memory, to_frame
     from mvsim.runner.tasks import episode_calibration
+    from mvsim.sim.state import Command
 
     offset = 1.5e-6  # m, across the gripper axis
 

@@ -2,9 +2,9 @@ import numpy as np
 import pytest
 
 from mvsim.imaging.camera import Camera
+from mvsim.imaging.render import Renderer
 from mvsim.schema import Config
 from mvsim.sim.geometry import aligned_pose, initial_scene, plane_z, rectangle, to_world
-from mvsim.imaging.render import Renderer
 from mvsim.sim.scene import Scene, Shape
 
 BG, FG = 200, 40

@@ -2,10 +2,9 @@ import json
 import shutil
 
 import pytest
+from conftest import MVSIM, run_mvsim
 
 from mvsim.reporting import build
-
-from conftest import MVSIM, run_mvsim
 
 pytestmark = pytest.mark.slow  # sweeps of real runs
 

@@ -1,7 +1,7 @@
 """The gap methods' resolution, measured with known sub-pixel jaw steps in rendered frames."""
 
-from mvsim.vision import resolution
 from mvsim.schema import GapMethod
+from mvsim.vision import resolution
 
 
 def test_the_centre_point_method_resolves_finer_than_find_peaks(config):

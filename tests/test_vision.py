@@ -2,11 +2,11 @@ import numpy as np
 import pytest
 
 from mvsim.imaging.camera import Camera
+from mvsim.imaging.render import Renderer
 from mvsim.schema import Config, GapMethod
 from mvsim.sim.geometry import GripperPose, aligned_pose, initial_scene, plane_z, tips_centre
-from mvsim.imaging.render import Renderer
-from mvsim.vision.pipeline import Vision
 from mvsim.vision.features import VisionError
+from mvsim.vision.pipeline import Vision
 
 
 @pytest.fixture
@@ -113,9 +113,9 @@ def test_contact_is_the_background_left_between_jaw_and_object(config, clearance
     import dataclasses
 
     from mvsim.imaging.camera import Camera
-    from mvsim.sim.geometry import aligned_pose, initial_scene, plane_z
     from mvsim.imaging.render import Renderer
     from mvsim.schema.seeding import component_rng
+    from mvsim.sim.geometry import aligned_pose, initial_scene, plane_z
     from mvsim.vision.pipeline import Vision
 
     cfg = config()

@@ -21,9 +21,9 @@ from mvsim.schema import Config, Stage
 from mvsim.schema.seeding import component_rng
 from mvsim.sim.faults import Faults
 from mvsim.sim.geometry import plane_z
-from mvsim.sim.state import Command, GroundTruth
 from mvsim.sim.plant import Plant, snapshot
 from mvsim.sim.scene import Scene
+from mvsim.sim.state import Command, GroundTruth
 from mvsim.vision.features import VisionError
 from mvsim.vision.pipeline import FLAT_FIELD_FRAMES, Vision
 from mvsim.vision.vbfm import Calibration

@@ -24,9 +24,9 @@ from typing import Iterator
 import cv2
 import numpy as np
 
-from mvsim.schema.cmdline import EXIT_FAILED, EXIT_INPUT, Parser, os_error
 from mvsim.data.recorder import IMAGE_TOPIC, RADIANCE_TOPIC, Scan, image_file, read_frames, read_state, state_file
 from mvsim.data.runio import write_bytes_atomic
+from mvsim.schema.cmdline import EXIT_FAILED, EXIT_INPUT, Parser, os_error
 
 VIDEO_FORMATS = {".mp4": "H.264", ".webm": "VP9", ".gif": "GIF"}
 GIF_WIDTH, GIF_FPS = 480, 12  # a GIF has no inter-frame compression: small and slow keeps it a few MB

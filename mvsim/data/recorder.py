@@ -38,9 +38,9 @@ from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
 from zstandard import ZstdError
 
-from mvsim.schema.fields import state_schema
 from mvsim.data.interrupt import critical
 from mvsim.imaging.sensor import Exposure, FrameSource
+from mvsim.schema.fields import state_schema
 
 log = logging.getLogger("mvsim")
 

@@ -95,9 +95,9 @@ def read_yaml_config(path: Path) -> Any:
 def _leaves() -> tuple[dict[str, tuple[str, bool, Any]], dict]:
     """The schema's leaves, dotted key -> (node kind, optional, enum names or list element type),
     and its defaults as plain containers."""
-    from omegaconf import ListConfig
-
     import dataclasses
+
+    from omegaconf import ListConfig
 
     def walk(node: DictConfig, prefix: str, leaves: dict) -> dict:
         for k in node.keys():

@@ -15,9 +15,9 @@ import cv2
 import numpy as np
 
 from mvsim.imaging.camera import Camera
+from mvsim.imaging.sensor import Draw, Exposure, FrameSource
 from mvsim.schema import CameraConfig, IlluminationConfig, SensorConfig
 from mvsim.sim.scene import Scene
-from mvsim.imaging.sensor import Draw, Exposure, FrameSource
 
 _SHIFT = 8  # fractional bits OpenCV uses for vertex coordinates
 # An outline that moved by at most this (px) since the last frame reuses that frame's edge band:

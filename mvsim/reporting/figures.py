@@ -9,20 +9,24 @@ placed beside or below the data. Captions and numbers are the document's
 from __future__ import annotations
 
 import contextlib
-import re
 
 import matplotlib
-import matplotlib.ticker
-
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+matplotlib.use("Agg")
+
+
 WIDTH = 7.0  # in
+
+
 STYLE = {"font.size": 9, "axes.titlesize": 9, "axes.labelsize": 9, "xtick.labelsize": 8, "ytick.labelsize": 8, "legend.fontsize": 8,
          "figure.dpi": 110, "axes.grid": True, "grid.alpha": 0.3,
          "axes.formatter.useoffset": False}  # an offset ("+5e2") makes 500 um read as 0
+
+
 UM, UN = 1e6, 1e6
 
 
@@ -37,7 +41,7 @@ def _fig(rows: int = 1, cols: int = 1, height: float = 3.0, **kw):
         return plt.subplots(rows, cols, figsize=(WIDTH, height), squeeze=False, **kw)
 
 
-def _done(fig):
+def done(fig):
     from matplotlib.layout_engine import ConstrainedLayoutEngine
 
     if not isinstance(fig.get_layout_engine(), ConstrainedLayoutEngine):  # a figure-level legend needs the constrained layout
@@ -45,7 +49,7 @@ def _done(fig):
     return fig
 
 
-def _legend_below(ax, ncol: int = 3) -> None:
+def legend_below(ax, ncol: int = 3) -> None:
     """A legend under the axes, where it covers no data."""
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.22), ncol=ncol, frameon=False)
 
@@ -80,7 +84,7 @@ def calibration_fit(gap: np.ndarray, force: np.ndarray, slope: float, intercept:
     bottom.axhline(0, color="k", lw=0.6)
     bottom.set_ylabel("residual (uN)")
     bottom.set_xlabel("measured gap between the jaws L (um)")
-    return _done(fig)
+    return done(fig)
 
 
 def calibration_slopes(df: pd.DataFrame, paper_slope: float):
@@ -97,7 +101,7 @@ def calibration_slopes(df: pd.DataFrame, paper_slope: float):
     ax.set_xlabel("jaw velocity during the squeeze (um/s)")
     ax.set_ylabel("fitted slope (N/m)")
     ax.legend(loc="lower right")
-    return _done(fig)
+    return done(fig)
 
 
 # -- gripper position ------------------------------------------------------------------------------
@@ -116,7 +120,7 @@ def gripper_responses(series: dict[str, pd.DataFrame]):
         ax.set_title(f"error {axis}")
     axes[0, 0].set_ylabel("object minus tips (px, initial camera)")
     axes[0, 1].legend(loc="upper right")
-    return _done(fig)
+    return done(fig)
 
 
 def controller_settling(df: pd.DataFrame):
@@ -133,7 +137,7 @@ def controller_settling(df: pd.DataFrame):
         ax.set_title(f"settling time, {axis}")
     axes[0, 0].set_ylabel("settling time (s)")
     axes[0, 1].legend(loc="upper right")
-    return _done(fig)
+    return done(fig)
 
 
 # -- camera control, jaws ----------------------------------------------------------------------------
@@ -151,7 +155,7 @@ def camera_control(df: pd.DataFrame):
     for ax in axes[0]:
         ax.set_xlabel("t (s)")
         _stage_spans(ax, rows)
-    return _done(fig)
+    return done(fig)
 
 
 def jaw_closing(series: dict[str, pd.DataFrame]):
@@ -174,7 +178,7 @@ def jaw_closing(series: dict[str, pd.DataFrame]):
     axes[1, 0].set_ylabel("the last 25 um (um)")
     handles, labels = axes[0, 0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncol=2, frameon=False)
-    return _done(fig)
+    return done(fig)
 
 
 # -- force --------------------------------------------------------------------------------------------
@@ -203,7 +207,7 @@ def force_response(df: pd.DataFrame, reference: float, band: float = 0.02, sse: 
     # One legend for both panels, below them, clear of their axis labels.
     handles, labels = zoom.get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncol=3, frameon=False)
-    return _done(fig)
+    return done(fig)
 
 
 def force_controllers(series: dict[str, pd.DataFrame], reference: float):
@@ -220,9 +224,9 @@ def force_controllers(series: dict[str, pd.DataFrame], reference: float):
     axes[0, 1].set_ylabel("VBFM error, measured - true (uN)")
     for ax in axes[0]:
         ax.set_xlabel("time from the start of force control (s)")
-    _legend_below(axes[0, 0], ncol=2)
-    _legend_below(axes[0, 1], ncol=2)
-    return _done(fig)
+    legend_below(axes[0, 0], ncol=2)
+    legend_below(axes[0, 1], ncol=2)
+    return done(fig)
 
 
 def gap_error(df: pd.DataFrame):
@@ -235,7 +239,7 @@ def gap_error(df: pd.DataFrame):
     ax.set_xlabel("t (s)")
     ax.set_ylabel("measured - true gap G2 (um)")
     _stage_spans(ax, rows)
-    return _done(fig)
+    return done(fig)
 
 
 def force_comparison(df: pd.DataFrame):
@@ -281,7 +285,7 @@ def release(df: pd.DataFrame):
     bottom.set_ylabel("distance (um)")
     bottom.set_xlabel("t (s)")
     bottom.legend(loc="upper left")
-    return _done(fig)
+    return done(fig)
 
 
 # -- materials ---------------------------------------------------------------------------------------
@@ -297,7 +301,7 @@ def materials(series: dict[str, pd.DataFrame], reference: float):
         ax.set_ylabel(f"{name}\nforce (uN)")
     axes[0, 0].legend(loc="lower right", ncol=3)
     axes[-1, 0].set_xlabel("t from the start of force control (s)")
-    return _done(fig)
+    return done(fig)
 
 
 # -- images ------------------------------------------------------------------------------------------
@@ -309,7 +313,7 @@ def image_panels(panels: list[tuple[str, np.ndarray]], height: float = 2.6, cmap
         ax.set_title(title, fontsize=8)
         ax.axis("off")
         ax.grid(False)
-    return _done(fig)
+    return done(fig)
 
 
 def stability(result: dict):
@@ -322,97 +326,8 @@ def stability(result: dict):
     ax.axhline(result["true_object_length_um"], color="k", lw=0.8, label="true length")
     ax.set_xlabel("repeat")
     ax.set_ylabel("object length (um)")
-    _legend_below(ax)
-    return _done(fig)
-
-
-# -- sweeps ------------------------------------------------------------------------------------------
-FLAT = 1e-3  # a metric whose points all lie within this share of their mean is drawn as flat, not autoscaled
-
-
-def sweep_metrics(df: pd.DataFrame, x: str, metrics: list[str], group: list[str], bounds: dict[str, dict] | None = None):
-    """Each metric against swept parameter ``x``, one line per combination of ``group`` (mean over the rest, range as bars).
-
-    Lines that coincide are drawn with open markers over each other and counted in the panel; a metric
-    that varies by less than :data:`FLAT` of its value is drawn on a scale of +-1 % and said to be flat;
-    a metric with a bound in ``bounds`` (the paper's) shows it, and a panel with a point beyond it says so.
-    """
-    bounds = bounds or {}
-    n = len(metrics)
-    cols = 3 if n > 4 else max(n, 1)
-    rows_n = int(np.ceil(n / cols))
-    with style():
-        fig, axes = plt.subplots(rows_n, cols, figsize=(WIDTH, 2.1 * rows_n + 0.9), squeeze=False)
-    keys = group or [None]
-    parts = list(df.groupby(group, dropna=False)) if group else [("all runs", df)]
-    for k, metric in enumerate(metrics):
-        ax = axes[k // cols, k % cols]
-        drawn: list[tuple[np.ndarray, np.ndarray]] = []
-        coincide = 0
-        values = []
-        for c, (name, part) in enumerate(parts):
-            agg = part.groupby(x)[metric].agg(["mean", "min", "max"]).reset_index().sort_values(x)
-            label = ", ".join(str(v) for v in (name if isinstance(name, tuple) else (name,)))
-            # Clipped at 0: the mean of equal values can round a hair outside them.
-            low, high = np.clip(agg["mean"] - agg["min"], 0, None), np.clip(agg["max"] - agg["mean"], 0, None)
-            xs, ys = agg[x].to_numpy(dtype=float), agg["mean"].to_numpy(dtype=float)
-            same = any(len(dx) == len(xs) and np.allclose(dx, xs) and np.allclose(dy, ys, rtol=1e-9, atol=0, equal_nan=True) for dx, dy in drawn)
-            coincide += same
-            style_kw = {"fmt": "o--", "ms": 6, "mfc": "none"} if same else {"fmt": "o-", "ms": 3}
-            ax.errorbar(xs, ys, yerr=[low, high], capsize=2, label=label, color=f"C{c % 10}", **style_kw)
-            drawn.append((xs, ys))
-            values.append(agg[["min", "max"]].to_numpy(dtype=float).ravel())
-        title = _wrap_name(metric)
-        notes = []
-        v = np.concatenate(values) if values else np.array([])
-        v = v[np.isfinite(v)]
-        if v.size and float(v.max() - v.min()) <= FLAT * max(float(np.abs(v).max()), 1e-300):
-            mid = 0.5 * (float(v.max()) + float(v.min()))
-            pad = max(0.01 * abs(mid), 1e-12)
-            ax.set_ylim(mid - pad, mid + pad)
-            notes.append(f"flat: within {FLAT * 100:g} % of {mid:.4g}")
-        if coincide:
-            notes.append(f"{coincide} line{'s' if coincide > 1 else ''} under another (open markers)")
-        bound = bounds.get(metric) or {}
-        beyond = False
-        for side, op in (("max", np.greater), ("min", np.less)):
-            if side in bound:
-                ax.axhline(bound[side], color="r", ls=":", lw=1.0, label="_bound")
-                beyond |= bool(v.size and np.any(op(v, bound[side])))
-        if bound and ("max" in bound or "min" in bound):
-            notes.append("beyond the paper's bound (red dots)" if beyond else "within the paper's bound (red dots)")
-        import textwrap
-
-        said = "\n".join(textwrap.wrap("; ".join(notes), 32)) if notes else ""
-        ax.set_title(title + ("\n" + said if said else ""), fontsize=8, color="r" if beyond else "k")
-        ax.set_xlabel(_wrap_name(x))
-        ax.xaxis.set_major_formatter(matplotlib.ticker.EngFormatter(sep=""))  # SI values as 20u, 35m: no "1e-5" offset
-    for k in range(n, rows_n * cols):
-        axes[k // cols, k % cols].axis("off")
-    if group:
-        handles, labels = axes[0, 0].get_legend_handles_labels()
-        pairs = [(h, lb) for h, lb in zip(handles, labels) if not lb.startswith("_")]
-        handles, labels = [h for h, _ in pairs], [lb for _, lb in pairs]
-        # As many columns as fit the page: about 5 pt a character at 8 pt, and 30 pt for the marker.
-        ncol = max(1, min(len(labels), int(WIDTH * 72 // (5.0 * max(len(lb) for lb in labels) + 30))))
-        fig.legend(handles, labels, loc="lower center", ncol=ncol, frameon=False, title=", ".join(keys))
-        legend_in = 0.25 + 0.17 * int(np.ceil(len(labels) / ncol))
-        fig.set_size_inches(WIDTH, 2.1 * rows_n + 0.5 + legend_in)
-        fig.tight_layout(rect=(0, legend_in / (2.1 * rows_n + 0.5 + legend_in), 1, 1))
-    else:
-        fig.tight_layout()
-    return fig
-
-
-def _wrap_name(name: str, width: int = 26) -> str:
-    """A dotted or snake_case name in lines of about ``width`` characters, broken after '.' or '_'."""
-    lines, line = [], ""
-    for piece in re.findall(r"[^._/]+[._/]?", name):
-        if line and len(line) + len(piece) > width:
-            lines.append(line)
-            line = ""
-        line += piece
-    return "\n".join(lines + [line])
+    legend_below(ax)
+    return done(fig)
 
 
 def close_all() -> None:

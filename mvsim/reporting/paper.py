@@ -1,31 +1,19 @@
 """The paper's tables rebuilt from runs, each number beside the paper's with its deviation and verdict.
 
-A :class:`Comparison` is one table: condition columns, then per metric the
-mvsim value, the paper's value (a number, a bound such as ``< 4``, or none),
-the deviation and the verdict. :meth:`Comparison.to_frame` is its CSV (numbers
-at full precision: ``mvsim_<metric>``, ``paper_<metric>``, ``deviation_<metric>``,
-``verdict_<metric>``). Runs enter a table only when they ran the paper's
-scenario up to the keys the table varies (:func:`catalog.paper_scenario`).
-
-Verdicts: ``matches`` (within the metric's tolerance or 10 % of the paper's
-value), ``better`` / ``worse`` (in the metric's good direction), ``meets the
-bound`` / ``misses the bound`` for the paper's bounds, ``not reproduced``
-when mvsim has no value, and none where the paper gives no number.
+The comparison itself (:class:`~mvsim.reporting.comparison.Comparison`, verdicts) is in
+:mod:`mvsim.reporting.comparison`.
 """
 
 from __future__ import annotations
 
 import json
-import math
-from dataclasses import dataclass, field
-from typing import Any
 
-import numpy as np
 import pandas as pd
 
 from mvsim.control.metrics import gap_error
 from mvsim.data.recorder import read_state
 from mvsim.reporting.catalog import Run, paper_scenario
+from mvsim.reporting.comparison import Bound, Comparison, Metric, each, first_per, preferring, usable
 
 # The paper's numbers (shared/paper/README.md).
 PAPER_T1 = {  # (controller, sample_hz): settling x, y (s); SSE x, y (px); overshoot x, y (px)
@@ -35,21 +23,17 @@ PAPER_T1 = {  # (controller, sample_hz): settling x, y (s); SSE x, y (px); overs
     ("incremental_pid", 30): (0.43, 0.4, 0, 0, 0, 0),
     ("incremental_pid", 40): (0.45, 0.4, 0, 0, 0, 0),
 }
+
+
 PAPER_T2 = {"focal_length_before_mm": 10, "focal_length_after_mm": 35, "depth_before_m": 0.04483, "depth_after_m": 0.03923,
             "resolution_before_um": 4.48, "resolution_after_um": 1.12, "motion_range_before_mm": 4.48, "motion_range_after_mm": 1.12}
+
+
 PAPER_T3 = {"new": {"adjustment_time_s": 0.4, "max_contact_force_uN": 0, "length_measurements": 1},
             "original": {"adjustment_time_s": 1.7, "max_contact_force_uN": 26, "length_measurements": 20}}
+
+
 PAPER_EQ6 = (-2.7778, 0.0013889)  # slope N/m, intercept N
-
-
-@dataclass(frozen=True)
-class Bound:
-    """A paper value given as a bound: ``< value``."""
-
-    value: float
-
-    def __str__(self) -> str:
-        return f"< {self.value:g}"
 
 
 PAPER_T4 = {  # new: 10-40 Hz, positional PID, centre-point; original: 10 Hz, P, find-peaks
@@ -58,157 +42,6 @@ PAPER_T4 = {  # new: 10-40 Hz, positional PID, centre-point; original: 10 Hz, P,
     "original": {"position_resolution_um": 2.27, "force_resolution_uN": 2.84, "measured_position_resolution_um": 2.27, "measured_force_resolution_uN": 2.84,
                  "max_force_error_uN": 15, "settling_time_s": 2.7, "steady_state_error_pct": 5.588},
 }
-
-
-@dataclass(frozen=True)
-class Metric:
-    """A compared quantity: its key, its label and unit for the headers, and how to judge it."""
-
-    key: str
-    label: str
-    unit: str
-    tol: float = 0.0  # absolute tolerance of "matches" (besides 10 % of the paper's value)
-    better: str = "lower"  # "lower", "higher", or "" (neither: only matches / differs)
-
-
-def verdict(mv: float | None, paper: Any, metric: Metric) -> str:
-    """The verdict of an mvsim value against the paper's (see the module docstring)."""
-    if paper is None:
-        return ""
-    if mv is None or (isinstance(mv, float) and math.isnan(mv)):
-        return "not reproduced"
-    if isinstance(paper, Bound):
-        return "meets the bound" if mv < paper.value else "misses the bound"
-    dev = float(mv) - float(paper)
-    if abs(dev) <= max(metric.tol, 0.1 * abs(float(paper))) + 1e-12:
-        return "matches"
-    if not metric.better:
-        return "differs"
-    return "better" if (dev < 0) == (metric.better == "lower") else "worse"
-
-
-def number(v: Any) -> float | None:
-    """A metric value as a float; None for a missing or non-numeric one."""
-    if v is None or isinstance(v, bool):
-        return None if v is None else float(v)
-    if isinstance(v, (int, float)):
-        return float(v)
-    return None
-
-
-@dataclass
-class Comparison:
-    """One rebuilt table: rows of condition values and metric values, with the paper's where it has them."""
-
-    name: str
-    title: str
-    note: str
-    keys: list[str]  # condition columns
-    metrics: list[Metric]
-    rows: list[dict] = field(default_factory=list)  # keys, "run", "mvsim": {metric: v}, "paper": {metric: v}
-
-    def add(self, conditions: dict, run: Run, mvsim: dict, paper: dict | None) -> None:
-        """Add a run's row; a metric that is neither a number nor missing raises TypeError (a broken metrics.json)."""
-        for m in self.metrics:
-            v = mvsim.get(m.key)
-            if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float))):
-                raise TypeError(f"{m.key} is not a number ({v!r})")
-        self.rows.append({**conditions, "run": str(run.path), "mvsim": mvsim, "paper": paper or {}})
-
-    @property
-    def empty(self) -> bool:
-        return not self.rows
-
-    def to_frame(self) -> pd.DataFrame:
-        """Numeric CSV form: conditions, then mvsim_, paper_, deviation_, verdict_ per metric, then the run."""
-        out = []
-        for row in self.rows:
-            rec = {k: row[k] for k in self.keys}
-            for m in self.metrics:
-                mv, p = number(row["mvsim"].get(m.key)), row["paper"].get(m.key)
-                pv = p.value if isinstance(p, Bound) else number(p)
-                rec[f"mvsim_{m.key}"] = mv
-                rec[f"paper_{m.key}"] = pv
-                if isinstance(p, Bound):
-                    rec[f"paper_{m.key}_is_bound"] = True
-                rec[f"deviation_{m.key}"] = mv - pv if mv is not None and pv is not None else None
-                rec[f"verdict_{m.key}"] = verdict(mv, p, m)
-            rec["run"] = row["run"]
-            out.append(rec)
-        return pd.DataFrame(out)
-
-    def display(self) -> tuple[list[str], list[list[str]], list[list[str]]]:
-        """Headers, cell texts and each cell's verdict ('' for none), for HTML and PDF alike."""
-        headers = list(self.keys)
-        for m in self.metrics:
-            unit = f" [{m.unit}]" if m.unit else ""
-            headers += [f"{m.label}{unit} mvsim", "paper"]
-        cells, verdicts = [], []
-        for row in self.rows:
-            texts = [fmt(row[k]) for k in self.keys]
-            marks = [""] * len(self.keys)
-            for m in self.metrics:
-                mv, p = row["mvsim"].get(m.key), row["paper"].get(m.key)
-                texts += [fmt(mv), fmt(p) if p is not None else ""]
-                marks += [verdict(number(mv), p, m), ""]
-            cells.append(texts)
-            verdicts.append(marks)
-        return headers, cells, verdicts
-
-
-def fmt(v: Any) -> str:
-    """A value as the tables print it: 3 significant figures, '-' for none."""
-    if v is None or (isinstance(v, float) and math.isnan(v)):
-        return "-"
-    if isinstance(v, bool):
-        return "yes" if v else "no"
-    if isinstance(v, Bound):
-        return str(v)
-    if isinstance(v, (int, np.integer)):
-        return str(int(v))
-    if isinstance(v, (float, np.floating)):
-        v = float(v)
-        if v == 0:
-            return "0"
-        if 1e-3 <= abs(v) < 1e5:
-            text = f"{v:.3g}"
-            return text
-        return f"{v:.2e}"
-    return str(v)
-
-
-# -- selecting runs ---------------------------------------------------------------------------------
-READ_ERRORS = (KeyError, TypeError, ValueError, AttributeError, IndexError, OSError)
-
-
-def each(runs: list[Run], make) -> None:
-    """``make(run)`` for each run; a run whose files lack what the report reads, or hold the wrong type, is marked broken."""
-    for r in runs:
-        try:
-            make(r)
-        except READ_ERRORS as exc:
-            r.status = "broken"
-            r.problem = f"broken: {type(exc).__name__} reading {exc}"
-
-def usable(runs: list[Run], task: str, need: str | None = None) -> list[Run]:
-    """Runs of ``task`` that completed and hold metric section ``need``."""
-    out = [r for r in runs if r.metrics is not None and r.problem is None and r.params.get("task") == task]
-    return [r for r in out if need is None or r.metrics.get(need)]
-
-
-def _preferring(runs: list[Run], stop_after: str) -> list[Run]:
-    """Runs that stopped at ``stop_after`` (the stage's own experiment) before the others."""
-    return sorted(runs, key=lambda r: r.params["stop_after"] != stop_after)
-
-
-def _first_per(runs: list[Run], key) -> list[Run]:
-    seen, out = set(), []
-    for r in runs:
-        k = key(r)
-        if k not in seen:
-            seen.add(k)
-            out.append(r)
-    return out
 
 
 # -- the tables ------------------------------------------------------------------------------------
@@ -225,7 +58,7 @@ def table1(runs: list[Run]) -> Comparison:
                    "in the gripper's frame. The new generation's controller is incremental PID, the original's P at 10 Hz.",
                    ["generation", "controller", "sample_hz"], T1_METRICS)
     found = [r for r in usable(runs, "episode", "gripper_position") if paper_scenario(r, ("sample_hz", "controller.gripper"))]
-    found = _first_per(_preferring(found, "camera_control"), lambda r: (r.params["gripper_controller"], r.params["sample_hz"]))
+    found = first_per(preferring(found, "camera_control"), lambda r: (r.params["gripper_controller"], r.params["sample_hz"]))
     def row(r: Run) -> None:
         key = (r.params["gripper_controller"], int(r.params["sample_hz"]))
         p = PAPER_T1.get(key)
@@ -261,7 +94,7 @@ def table2(runs: list[Run]) -> Comparison:
             found.append((original, r))
 
     each(usable(runs, "preview", "preview"), select)
-    found = _first_per(found, lambda x: (x[0], x[1].params["zoom_focal_length"]))
+    found = first_per(found, lambda x: (x[0], x[1].params["zoom_focal_length"]))
     original_of = {id(r): o for o, r in found}
 
     def row(r: Run) -> None:
@@ -293,7 +126,7 @@ def table3(runs: list[Run]) -> Comparison:
                    "Gap at the end: true distance jaw to undeformed object when the stage ended (negative: pressed in).",
                    ["generation", "sample_hz", "control states", "end condition"], T3_METRICS)
     # Any paper-scenario episode that closed the jaws; the jaw experiment's own runs (stop_after=jaw_position) first.
-    new = _preferring([r for r in usable(runs, "episode", "jaw_position") if r.params["jaw_mode"] == "single"
+    new = preferring([r for r in usable(runs, "episode", "jaw_position") if r.params["jaw_mode"] == "single"
                        and paper_scenario(r, ("sample_hz", "controller.jaw", "controller.force", "vision.gap_method"))], "jaw_position")
     original = [r for r in usable(runs, "episode", "jaw_position") if r.params["jaw_mode"] == "two_state"
                 and paper_scenario(r, ("sample_hz", "controller", "vision.gap_method", "jaw_position"))]
@@ -304,7 +137,7 @@ def table3(runs: list[Run]) -> Comparison:
             # The paper's Table 3 is of its default rate (30 Hz) for the new generation, 10 Hz for the original.
             t.add(cond, r, r.metrics["jaw_position"], PAPER_T3[gen] if int(r.params["sample_hz"]) == (30 if gen == "new" else 10) else None)
 
-        each(sorted(_first_per(found, lambda r: r.params["sample_hz"]), key=lambda r: r.params["sample_hz"]), row)
+        each(sorted(first_per(found, lambda r: r.params["sample_hz"]), key=lambda r: r.params["sample_hz"]), row)
     return t
 
 
@@ -325,7 +158,7 @@ def table4(runs: list[Run]) -> tuple[Comparison, pd.DataFrame]:
                    "+-2 % of the reference; SSE: over the last second of hold.",
                    ["generation", "sample_hz"], T4_METRICS)
     everything = [r for r in usable(runs, "episode", "force_control") if paper_scenario(r, ("sample_hz", "controller.force", "vision.gap_method"))]
-    everything = _first_per(_preferring(everything, "hold"), lambda r: (r.params["force_controller"], r.params["gap_method"], r.params["sample_hz"]))
+    everything = first_per(preferring(everything, "hold"), lambda r: (r.params["force_controller"], r.params["gap_method"], r.params["sample_hz"]))
     comparison = []
 
     def row(r: Run) -> None:
@@ -374,7 +207,7 @@ def calibration(runs: list[Run]) -> Comparison:
         t.add({"source": f"episode, {r.params['gap_method']}, {int(r.params['sample_hz'])} Hz", "jaw velocity [um/s]": float(c.get("jaw_velocity_m_per_s") or 0.0) * 1e6,
                "zoom f [mm]": r.params["zoom_focal_length"] * 1e3, "points": int(c["n_points"])}, r, c, {"slope_N_per_m": PAPER_EQ6[0], "intercept_N": PAPER_EQ6[1]})
 
-    each(_first_per(own, lambda r: (r.params["gap_method"], r.params["sample_hz"])), episode_row)
+    each(first_per(own, lambda r: (r.params["gap_method"], r.params["sample_hz"])), episode_row)
     return t
 
 

@@ -25,11 +25,11 @@ from pathlib import Path
 
 from omegaconf import OmegaConf
 
-from mvsim.data import interrupt
 from mvsim import reporting
-from mvsim.schema.cmdline import EXIT_FAILED, Parser, os_error
+from mvsim.data import interrupt
 from mvsim.data.runio import write_json_atomic
 from mvsim.data.runs import PLAN
+from mvsim.schema.cmdline import EXIT_FAILED, Parser, os_error
 
 EXPERIMENTS = ["gripper_position", "camera_control", "camera_original", "jaw_position", "force_control", "calibration", "stability", "showcase", "original_generation", "stability_microscope", "materials", "realistic_controllers", "robustness"]
 STOP_WAIT = 10.0  # s a sweep gets to stop after SIGTERM before it is killed

@@ -12,11 +12,11 @@ from __future__ import annotations
 
 import json
 import sys
+from importlib.resources import files
 from pathlib import Path
 from typing import Any
 
 import yaml
-from importlib.resources import files
 
 from mvsim.data import runs
 from mvsim.schema.cmdline import Parser

@@ -13,13 +13,13 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from mvsim.imaging.camera import Camera
-from mvsim.schema import Config
-from mvsim.sim.geometry import aligned_pose, initial_scene, plane_z
-from mvsim.imaging.render import Renderer
 from mvsim.data.runio import write_bytes_atomic, write_json_atomic
-from mvsim.schema.seeding import component_rng
+from mvsim.imaging.camera import Camera
+from mvsim.imaging.render import Renderer
 from mvsim.runner.validate import zoomed_view_problem
+from mvsim.schema import Config
+from mvsim.schema.seeding import component_rng
+from mvsim.sim.geometry import aligned_pose, initial_scene, plane_z
 
 log = logging.getLogger("mvsim")  # what a run says: the command line shows it and writes cli.log
 

@@ -20,9 +20,9 @@ from typing import Any
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf, open_dict
 
-from mvsim.runner import composition
 from mvsim.data import interrupt, rundir
 from mvsim.data.runio import read_json, write_json_atomic
+from mvsim.runner import composition
 
 MANIFEST = "manifest.json"
 BASIC_SWEEPER = "hydra._internal.core_plugins.basic_sweeper.BasicSweeper"

@@ -19,8 +19,8 @@ import numpy as np
 from omegaconf import OmegaConf
 
 from mvsim.control import metrics as M
-from mvsim.control.stages import CameraControl, GripperPosition, JawPosition, episode_stages
 from mvsim.control.episode import Loop, StageBase, Step
+from mvsim.control.stages import CameraControl, GripperPosition, JawPosition, episode_stages
 from mvsim.data.recorder import Memory, Recorder, image_policy, to_frame
 from mvsim.data.runio import write_json_atomic
 from mvsim.imaging.render import Renderer
@@ -29,8 +29,8 @@ from mvsim.runner.validate import squeeze_velocity
 from mvsim.schema import Config, FaultsConfig, GapMethod, Stage
 from mvsim.schema.seeding import component_rng
 from mvsim.sim.geometry import aligned_pose, initial_scene
-from mvsim.sim.state import Command
 from mvsim.sim.scene import Scene
+from mvsim.sim.state import Command
 from mvsim.vision import resolution, vbfm
 from mvsim.vision.pipeline import FLAT_FIELD_FRAMES, Vision
 

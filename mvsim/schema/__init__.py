@@ -10,9 +10,34 @@ imported from here (``from mvsim.schema import Config``); ``fields``,
 
 from mvsim.schema.base import ConfigError, GapMethod, Stage
 from mvsim.schema.camera import CameraConfig, IlluminationConfig, OpticsConfig, SensorConfig, ZoomConfig
+from mvsim.schema.control import (
+    CameraControlConfig,
+    ControllerConfig,
+    ControllerStageConfig,
+    ForceControlConfig,
+    GainOverrides,
+    GripperPositionConfig,
+    HoldConfig,
+    JawPositionConfig,
+    PIDGains,
+    ReleaseConfig,
+)
 from mvsim.schema.gripper import ActuatorConfig, CreepConfig, GripperConfig, HysteresisConfig, PiezoConfig
 from mvsim.schema.material import AdhesionConfig, ObjectConfig, ViscoelasticConfig
-from mvsim.schema.control import CameraControlConfig, ControllerConfig, ControllerStageConfig, ForceControlConfig, GainOverrides, GripperPositionConfig, HoldConfig, JawPositionConfig, PIDGains, ReleaseConfig
-from mvsim.schema.run import CalibrationConfig, Config, ExposureFaultConfig, FaultWindowConfig, FaultsConfig, PhysicsConfig, RecordConfig, SceneConfig, ShiftFaultConfig, StabilityConfig, TaskConfig, VBFMConfig, VisionConfig
+from mvsim.schema.run import (
+    CalibrationConfig,
+    Config,
+    ExposureFaultConfig,
+    FaultsConfig,
+    FaultWindowConfig,
+    PhysicsConfig,
+    RecordConfig,
+    SceneConfig,
+    ShiftFaultConfig,
+    StabilityConfig,
+    TaskConfig,
+    VBFMConfig,
+    VisionConfig,
+)
 
 __all__ = ["ConfigError", "GapMethod", "Stage", "CameraConfig", "IlluminationConfig", "OpticsConfig", "SensorConfig", "ZoomConfig", "ActuatorConfig", "CreepConfig", "GripperConfig", "HysteresisConfig", "PiezoConfig", "AdhesionConfig", "ObjectConfig", "ViscoelasticConfig", "CameraControlConfig", "ControllerConfig", "ControllerStageConfig", "ForceControlConfig", "GainOverrides", "GripperPositionConfig", "HoldConfig", "JawPositionConfig", "PIDGains", "ReleaseConfig", "CalibrationConfig", "Config", "ExposureFaultConfig", "FaultWindowConfig", "FaultsConfig", "PhysicsConfig", "RecordConfig", "SceneConfig", "ShiftFaultConfig", "StabilityConfig", "TaskConfig", "VBFMConfig", "VisionConfig"]

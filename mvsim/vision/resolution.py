@@ -21,12 +21,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from mvsim.imaging.camera import Camera
-from mvsim.schema import Config, GapMethod
-from mvsim.sim.geometry import GripperPose, aligned_pose, plane_z, world_scene
-from mvsim.sim.geometry import disc_outline
 from mvsim.imaging.render import Renderer
-from mvsim.sim.scene import Scene, Shape
+from mvsim.schema import Config, GapMethod
 from mvsim.schema.seeding import component_rng
+from mvsim.sim.geometry import GripperPose, aligned_pose, disc_outline, plane_z, world_scene
+from mvsim.sim.scene import Scene, Shape
 from mvsim.vision.pipeline import FLAT_FIELD_FRAMES, Vision
 
 STEPS_PX = (0.01, 0.02, 0.05, 0.1, 0.2, 0.25, 0.5, 0.75, 1.0)  # candidate steps, px of the zoomed camera

@@ -8,8 +8,8 @@ from mvsim.imaging.camera import Camera
 from mvsim.runner.validate.checks import _less, _require
 from mvsim.runner.validate.limits import LINEAR_MARGIN, linear_squeeze_range
 from mvsim.schema import Config
-from mvsim.sim.piezo import piezo_reach
 from mvsim.sim.geometry import GripperPose, aligned_pose, gripper_local_parts, plane_z, to_world
+from mvsim.sim.piezo import piezo_reach
 
 # What mvsim.vision.pipeline assumes of the grey levels: dark parts on a bright backlight.
 GREY_ORDER = (
