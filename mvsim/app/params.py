@@ -15,6 +15,7 @@ import datetime as _dt
 import math
 import re
 from dataclasses import dataclass, field
+from operator import attrgetter
 from pathlib import Path
 from typing import Any
 
@@ -84,12 +85,6 @@ class Group:
 NONE = "(none)"
 
 
-def _get(obj: Any, key: str) -> Any:
-    for part in key.split("."):
-        obj = getattr(obj, part)
-    return obj
-
-
 def config_value(config, p: Param) -> Any:
     """The SI value of ``p`` in a typed config (a gain: the one the controller runs with, presets included)."""
     m = _GAIN.match(p.key)
@@ -97,7 +92,7 @@ def config_value(config, p: Param) -> Any:
         from mvsim import api
 
         return getattr(api.gains(config, m.group(1)), m.group(2))
-    v = _get(config, p.key)
+    v = attrgetter(p.key)(config)
     if p.index is not None:
         v = v[p.index]
     return v.name if hasattr(v, "name") and not isinstance(v, (int, float, str)) else v
@@ -217,7 +212,7 @@ class Form:
             else:
                 lists.setdefault(p.key, {})[p.index] = override_value(p, text)
         for key, items in lists.items():
-            base = list(_get(config, key))
+            base = list(attrgetter(key)(config))
             n = max(len(base), max(items) + 1)
             values = [items.get(i, repr(base[i]) if i < len(base) else "null") for i in range(n)]
             out.append(f"{key}=[{','.join(values)}]")
