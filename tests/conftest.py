@@ -1,4 +1,5 @@
 import logging
+import os
 import subprocess
 import sys
 import time
@@ -8,6 +9,10 @@ import pytest
 from hydra import compose, initialize_config_module
 
 from mvsim.runner.configure import build_config
+
+# Every test computes its calibration and resolution afresh (a cached one would hide what a test
+# changes at run time, e.g. a scrambled truth); tests/test_cache.py turns the cache on in a folder of its own.
+os.environ["MVSIM_NO_CACHE"] = "1"
 
 
 @pytest.fixture(autouse=True)

@@ -30,7 +30,7 @@ from hydra.types import RunMode
 from omegaconf import DictConfig
 from omegaconf.errors import OmegaConfBaseException
 
-from mvsim.data import interrupt, rundir
+from mvsim.data import cache, interrupt, rundir
 from mvsim.data.rundir import RunDirError, Status
 from mvsim.runner import guard, sweep
 from mvsim.runner.configure import _one_line
@@ -98,6 +98,8 @@ Experiments (mvsim -m experiment=NAME):
 Common keys: sample_hz (Hz), seed, reference_force (N), stop_after=STAGE, record.images=all|none|N,
 vbfm.calibration=auto|paper|PATH, hold.duration (s), overwrite=true, resume=true, max_jobs=N.
 Exit codes: 0 completed, 1 failed, 2 bad input, 130/143 interrupted. Hydra's own help: --hydra-help.
+--no-cache: calibrate and measure the resolution afresh (else reused by their exact inputs from
+$MVSIM_CACHE_DIR or ~/.cache/mvsim; the run's cache.json says which).
 """
 
 
@@ -129,6 +131,10 @@ def run_command(argv: list[str]) -> int:
     if any(a in ("--help", "-h") for a in argv):
         print(help_text(), end="")
         return EXIT_OK
+    if "--no-cache" in argv:
+        # Every process of the run (sweep workers too) inherits it: nothing is reused or stored.
+        argv = [a for a in argv if a != "--no-cache"]
+        os.environ[cache.ENV_OFF] = "1"
     # Let exceptions reach this function instead of Hydra's multi-line report.
     os.environ["HYDRA_FULL_ERROR"] = "1"
     watched = os.environ.get("MVSIM_PARENT_PID")

@@ -21,12 +21,13 @@ from omegaconf import OmegaConf
 from mvsim.control import metrics as M
 from mvsim.control.episode import Loop, StageBase, Step
 from mvsim.control.stages import CameraControl, GripperPosition, JawPosition, episode_stages
+from mvsim.data import cache
 from mvsim.data.recorder import Memory, Recorder, image_policy, to_frame
 from mvsim.data.runio import write_json_atomic
 from mvsim.imaging.render import Renderer
 from mvsim.runner.preview import cameras
 from mvsim.runner.validate import squeeze_velocity
-from mvsim.schema import Config, FaultsConfig, GapMethod, Stage
+from mvsim.schema import Config, ControllerStageConfig, FaultsConfig, ForceControlConfig, GapMethod, HoldConfig, RecordConfig, ReleaseConfig, Stage
 from mvsim.schema.seeding import component_rng
 from mvsim.sim.geometry import aligned_pose, initial_scene
 from mvsim.sim.scene import Scene
@@ -153,30 +154,65 @@ def episode_calibration(cfg: Config, out_dir: Path, progress: Progress | None = 
     if spec == "paper":
         return vbfm.PAPER
     if spec == "auto":
-        log.info("calibrating first (vbfm.calibration=auto): a squeeze of a fresh plant fits the line of Eq. 6")
-        if progress is None:
-            cal, _, _ = calibrate(cfg, auto=True)
+        inputs = calibration_inputs(cfg)
+        stored, name = cache.get("calibration", inputs)
+        if stored is not None:
+            log.info(f"calibration reused from the cache ({name}): the same plant, camera, vision and seed were calibrated before")
+            cal = vbfm.Calibration(**stored)
         else:
-            with progress.within("calibration"):
-                cal, _, _ = calibrate(cfg, auto=True, progress=progress)
+            log.info("calibrating first (vbfm.calibration=auto): a squeeze of a fresh plant fits the line of Eq. 6")
+            if progress is None:
+                cal, _, _ = calibrate(cfg, auto=True)
+            else:
+                with progress.within("calibration"):
+                    cal, _, _ = calibrate(cfg, auto=True, progress=progress)
+            cache.put("calibration", inputs, cal.summary())
+        cache.note(out_dir, "calibration", name, stored is not None)
         write_json_atomic(out_dir / "calibration.json", cal.summary())
         return cal
     return vbfm.load(Path(spec))
 
 
-def force_metrics(cfg: Config, df, loop: Loop, cal: vbfm.Calibration) -> dict[str, Any] | None:
+def calibration_inputs(cfg: Config) -> str:
+    """What an episode's own calibration depends on: the config without the keys it never reads.
+
+    The calibration approaches and squeezes a fresh plant (gripper position, camera control,
+    jaw position, squeeze); the force stages, what is recorded, the faults (left out of it) and
+    the run-directory switches play no part (tests/test_cache.py changes each and compares).
+    """
+    unread = dict(hold=HoldConfig(), release=ReleaseConfig(), force_control=ForceControlConfig(), record=RecordConfig(), faults=FaultsConfig(),
+                  controller=dataclasses.replace(cfg.controller, force=ControllerStageConfig()), label="", stop_after=None, overwrite=False, resume=False, max_jobs=0)
+    return repr(dataclasses.replace(cfg, **unread))
+
+
+def measured_resolution(cfg: Config, out_dir: Path | None = None) -> resolution.Resolution:
+    """The run's gap method's measured resolution (:func:`mvsim.vision.resolution.measure`), cached by its inputs."""
+    method = cfg.vision.gap_method
+    inputs = resolution.inputs(cfg, method)
+    stored, name = cache.get("resolution", inputs)
+    if stored is not None:
+        r = resolution.Resolution(**stored)
+    else:
+        r = resolution.measure(cfg, method)
+        cache.put("resolution", inputs, dataclasses.asdict(r))
+    if out_dir is not None:
+        cache.note(out_dir, "resolution", name, stored is not None)
+    return r
+
+
+def force_metrics(cfg: Config, df, loop: Loop, cal: vbfm.Calibration, out_dir: Path | None = None) -> dict[str, Any] | None:
     """The force-control section: the recorded series' metrics and the gap method's measured resolution."""
     m = M.force_control(df, cfg.reference_force, cal.slope_N_per_m, loop.after.position_resolution, cfg.vision.gap_method.name)
     if not m:
         return None
-    r = resolution.measure(cfg, cfg.vision.gap_method)
+    r = measured_resolution(cfg, out_dir)
     m["measured_position_resolution_um"] = r.step_um
     m["measured_force_resolution_uN"] = None if r.step_um is None else abs(cal.slope_N_per_m) * r.step_um
     m["gap_noise_um"] = r.noise_um
     return m
 
 
-def episode_metrics(cfg: Config, loop: Loop, completed: bool, failed: str | None, reason: str | None, cal: vbfm.Calibration) -> dict[str, Any]:
+def episode_metrics(cfg: Config, loop: Loop, completed: bool, failed: str | None, reason: str | None, cal: vbfm.Calibration, out_dir: Path | None = None) -> dict[str, Any]:
     df = to_frame(loop.recorder.records)
     return M.clean(
         {
@@ -187,7 +223,7 @@ def episode_metrics(cfg: Config, loop: Loop, completed: bool, failed: str | None
             "gripper_position": M.gripper_position(df, loop.before.position_resolution, cfg.gripper.angle) or None,
             "camera_control": M.camera_control(loop.before, loop.after) if Stage.camera_control.name in loop.stage_times else None,
             "jaw_position": M.jaw_position(df, loop.length_measurements) or None,
-            "force_control": force_metrics(cfg, df, loop, cal),
+            "force_control": force_metrics(cfg, df, loop, cal, out_dir),
             "hold": M.hold(df) or None,
             "release": M.release(df) or None,
         }
@@ -245,7 +281,7 @@ def run_episode(cfg: Config, out_dir: Path, progress: Progress) -> dict:
     with Recorder(out_dir, image_policy(cfg.record.images)) as recorder:
         loop = Loop(cfg, cal, recorder, progress)
         completed, failed, reason = loop.run(episode_stages(), cfg.stop_after)
-        m = episode_metrics(cfg, loop, completed, failed, reason, cal)
+        m = episode_metrics(cfg, loop, completed, failed, reason, cal, out_dir)
         recorder.close({"config": {"yaml": OmegaConf.to_yaml(OmegaConf.structured(cfg))}, "metrics": {"json": json.dumps(m)}})
     write_json_atomic(out_dir / "metrics.json", m)
     log.info(format_summary(m), extra={"headline": headline(m)})

@@ -59,13 +59,18 @@ def measure(cfg: Config, method: GapMethod) -> Resolution:
     It depends only on the camera, the scene, the vision, the geometry and the
     seed: a worker that runs many jobs of a sweep measures each once.
     """
-    key = repr((cfg.camera, cfg.gripper, cfg.object, cfg.scene, cfg.vision, cfg.seed, method))
+    key = inputs(cfg, method)
     if key not in _MEASURED:
         _MEASURED[key] = _measure(cfg, method)
     return _MEASURED[key]
 
 
 _MEASURED: dict[str, Resolution] = {}
+
+
+def inputs(cfg: Config, method: GapMethod) -> str:
+    """Everything the measurement depends on, as text: the key of its caches."""
+    return repr((cfg.camera, cfg.gripper, cfg.object, cfg.scene, cfg.vision, cfg.seed, method))
 
 
 def _measure(cfg: Config, method: GapMethod) -> Resolution:

@@ -1,0 +1,3 @@
+- stop_after=jaw_position
+- record.images=10
+- overwrite=true
