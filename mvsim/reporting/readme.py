@@ -230,9 +230,23 @@ def rankings(report: Path, _: Path) -> str | None:
     return out
 
 
+PROCESS_KEYS = [("total", "the whole process"), ("imports", "imports of the command"), ("episode", "the episode's loop"), ("calibration", "automatic calibration"),
+                ("resolution", "resolution measurement"), ("other", "composition, validation, results"), ("beyond_episode", "beyond the episode (target <= 1.5 s)")]
+
+
+def process(_: Path, benchmarks: Path) -> str | None:
+    """benchmarks/process.py --json: one mvsim process's CPU time by part, the cache cold and warm."""
+    data = _json(benchmarks, "process")
+    if data is None:
+        return None
+    rows = [[label, f"{data['cold'][k]:.2f} s", f"{data['warm'][k]:.2f} s"] for k, label in PROCESS_KEYS]
+    return markdown([f"`mvsim {' '.join(data['overrides'])}`".replace(" `", "`") + f", process CPU, median of {data['repeat']}", "cache cold", "cache warm"], rows)
+
+
 BLOCKS: dict[str, Callable[[Path, Path], str | None]] = {
     "reproduce": reproduce, "by-rate": by_rate, "gripper-saturation": gripper_saturation, "paper-tables": paper_tables, "calibration": calibration, "materials": materials,
     "convergence": convergence, "physics": physics, "episode": episode, "robustness": robustness, "rankings": rankings,
+    "process": process,
 }
 
 

@@ -32,7 +32,7 @@ from omegaconf.errors import OmegaConfBaseException
 
 from mvsim.data import cache, interrupt, rundir
 from mvsim.data.rundir import RunDirError, Status
-from mvsim.runner import guard, sweep
+from mvsim.runner import composition, guard, sweep
 from mvsim.runner.configure import _one_line
 from mvsim.runner.execute import RunFailed, execute
 from mvsim.schema import ConfigError
@@ -145,7 +145,7 @@ def run_command(argv: list[str]) -> int:
     sys.argv = ["mvsim", *argv]
     sweep.session.update(claims={}, run_dir=None, sweep_dir=None, reported=set())
     try:
-        with interrupt.handled():
+        with interrupt.handled(), composition.one_command():
             guard.check_command(argv)
             try:
                 _app()

@@ -24,11 +24,12 @@ at the start of a multirun).
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import itertools
 import os
 import threading
-from typing import Any
+from typing import Any, Iterator
 
 from hydra._internal.config_loader_impl import ConfigLoaderImpl
 from hydra._internal.config_repository import CachingConfigRepository
@@ -130,3 +131,23 @@ def install() -> None:
     if hydra is None:
         return
     hydra.config_loader = CachingConfigLoader(hydra.config_loader.get_search_path(), generation=(os.getpid(), next(_GENERATIONS)))
+
+
+@contextlib.contextmanager
+def one_command() -> Iterator[None]:
+    """Every Hydra that starts within (the command line's check, then Hydra's own two compositions
+    of a run: its mode, then the run) composes with a :class:`CachingConfigLoader` of one generation,
+    so that the files are read and each defaults list is merged once for the whole command."""
+    from hydra._internal import hydra as hydra_module
+
+    generation = (os.getpid(), next(_GENERATIONS))
+    plain = hydra_module.ConfigLoaderImpl
+
+    def loader(config_search_path):
+        return CachingConfigLoader(config_search_path, generation=generation)
+
+    hydra_module.ConfigLoaderImpl = loader
+    try:
+        yield
+    finally:
+        hydra_module.ConfigLoaderImpl = plain
