@@ -30,7 +30,7 @@ from omegaconf import OmegaConf
 
 from mvsim.data import rundir
 from mvsim.runner import guard, launchers
-from mvsim.runner.collect import FailedJob, collect
+from mvsim.runner.collect import POLL_MAX, POLL_MIN, FailedJob, collect
 from mvsim.runner.launchers import LocalConf, SlurmConf
 
 # The job bodies below are defined here: submit them by value, the job processes cannot import this file.
@@ -186,7 +186,7 @@ class FakeClock:
         return self.t
 
     def sleep(self, s):
-        assert 0 < s <= launchers.POLL_MAX
+        assert 0 < s <= POLL_MAX
         assert self.t < 100_000, "collect() never gave up"
         self.sleeps.append(s)
         self.t += s
@@ -220,7 +220,7 @@ def test_a_job_whose_state_stays_unknown_is_lost_after_lost_after(tmp_path):
     start = time.monotonic()
     results = collect([stuck, finished], [7, 8], [["a=7"], ["a=8"]], [tmp_path / "7", tmp_path / "8"], lost_after=600, stderr=_Lines(lines), clock=clock, sleep=clock.sleep)
     assert time.monotonic() - start < 2
-    assert 600 <= clock.t <= 600 + launchers.POLL_MAX + launchers.POLL_MIN
+    assert 600 <= clock.t <= 600 + POLL_MAX + POLL_MIN
     assert stuck.forced == 1  # asked the scheduler once more before giving up
     assert lines == ["mvsim: job 7 (4242_7) LOST: scheduler state UNKNOWN for 600 s; no longer waited for"]
     assert isinstance(results[0], FailedJob) and results[1] == "ok"
@@ -236,7 +236,7 @@ def test_the_unknown_clock_restarts_when_the_scheduler_knows_the_job_again(tmp_p
     clock.on_sleep.append(lambda t: setattr(job, "_state", "PENDING" if 50 <= t < 60 else "UNKNOWN"))
     lines = []
     collect([job], [0], [[]], [tmp_path / "0"], lost_after=60, stderr=_Lines(lines), clock=clock, sleep=clock.sleep)
-    assert 120 <= clock.t <= 120 + 2 * launchers.POLL_MAX
+    assert 120 <= clock.t <= 120 + 2 * POLL_MAX
     assert len(lines) == 1 and "LOST" in lines[0]
 
 
@@ -263,7 +263,7 @@ def test_an_unknown_job_whose_run_dir_shows_it_running_is_waited_for(tmp_path):
         worker.kill()
         worker.wait()
     # Not lost while its process ran (300 s); lost at the next look once it had gone.
-    assert 300 < clock.t <= 300 + 60 + 2 * launchers.POLL_MAX
+    assert 300 < clock.t <= 300 + 60 + 2 * POLL_MAX
     assert len(lines) == 1 and "LOST" in lines[0]
 
 
@@ -295,7 +295,7 @@ class _FinishingJob:
 def test_polling_sleeps_are_bounded(tmp_path):
     clock = FakeClock()
     collect([_FinishingJob("1", at=100.0, clock=clock, result=1)], [0], [[]], [None], lost_after=60, clock=clock, sleep=clock.sleep)
-    assert clock.sleeps and max(clock.sleeps) <= launchers.POLL_MAX and min(clock.sleeps) >= launchers.POLL_MIN
+    assert clock.sleeps and max(clock.sleeps) <= POLL_MAX and min(clock.sleeps) >= POLL_MIN
 
 
 # -- run directories ---------------------------------------------------------------------------------
