@@ -465,9 +465,10 @@ def test_the_guide_and_reset(page, app):
     page.get_by_text("object=hydrogel").first.wait_for()
     page.locator(_id("reset")).click()
     page.locator(_id("tab-model")).click()
-    page.wait_for_function("sel => document.querySelector(sel).value === '500'", arg=_id("field-object.diameter"))
+    # Reset draws the fields again: for a moment there is no field to read (a loaded machine shows it).
+    page.wait_for_function("sel => { const e = document.querySelector(sel); return e !== null && e.value === '500'; }", arg=_id("field-object.diameter"))
     page.locator(_id("tab-simulation")).click()
-    page.wait_for_function("sel => !document.querySelector(sel).innerText.includes('object=hydrogel')", arg=_id("summary"))
+    page.wait_for_function("sel => { const e = document.querySelector(sel); return e !== null && !e.innerText.includes('object=hydrogel'); }", arg=_id("summary"))
 
 
 def test_a_rejected_sweep_says_why_on_the_page(page, app):

@@ -153,7 +153,7 @@ def _killed_at(run_dir: Path, t_kill: float) -> subprocess.CompletedProcess:
     args = [*QUICK, f"hydra.run.dir={run_dir}"]
     code = (
         "import os, signal, sys\n"
-        "from mvsim import recorder\n"
+        "from mvsim.data import recorder\n"
         "from mvsim.runner.cli import run_command\n"
         "real = recorder.Recorder.state\n"
         "def state(self, record):\n"

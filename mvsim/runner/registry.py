@@ -7,11 +7,7 @@ import secrets
 from hydra.core.config_store import ConfigStore
 from omegaconf import OmegaConf
 
-from mvsim.schema.camera import CameraConfig
-from mvsim.schema.control import ControllerStageConfig
-from mvsim.schema.gripper import GripperConfig
-from mvsim.schema.material import ObjectConfig
-from mvsim.schema.run import Config, TaskConfig
+from mvsim.schema.run import Config
 
 
 def register_configs() -> None:
@@ -24,12 +20,13 @@ def register_configs() -> None:
         OmegaConf.register_new_resolver("mvsim_uid", lambda: secrets.token_hex(3), use_cache=True)
     cs = ConfigStore.instance()
     cs.store(name="mvsim_schema", node=Config)
-    cs.store(group="camera", name="schema", node=CameraConfig)
-    cs.store(group="gripper", name="schema", node=GripperConfig)
-    cs.store(group="object", name="schema", node=ObjectConfig)
-    cs.store(group="task", name="schema", node=TaskConfig)
+    # Each group's schema is the whole schema's node (typed as its dataclass): building each
+    # dataclass's node again cost 0.15 s of every command.
+    tree = cs.load("mvsim_schema.yaml").node
+    for group, part in (("camera", tree.camera), ("gripper", tree.gripper), ("object", tree.object), ("task", tree.task)):
+        cs.store(group=group, name="schema", node=part)
     for stage in ("gripper", "jaw", "force"):
-        cs.store(group=f"controller/{stage}", name="schema", node=ControllerStageConfig)
+        cs.store(group=f"controller/{stage}", name="schema", node=tree.controller[stage])
     # hydra/launcher=submitit_local|submitit_slurm: mvsim's launchers (after Hydra's plugin scan, which stores the plugin's)
     from mvsim.runner import launchers
 
