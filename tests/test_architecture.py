@@ -82,3 +82,10 @@ def test_the_architecture_doc_is_the_codes():
     """docs/architecture.md's module table is generated from the code (python docs/architecture.py)."""
     proc = subprocess.run([sys.executable, str(ROOT / "docs" / "architecture.py"), "--check"], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
+
+
+def test_every_package_is_installed():
+    """pyproject.toml names each package (a non-editable install ships only those)."""
+    listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    found = {".".join(p.parent.relative_to(PACKAGE.parent).parts) for p in PACKAGE.rglob("__init__.py") if "conf" not in p.parts}
+    assert found - listed == set()
