@@ -4,7 +4,7 @@
     python docs/architecture.py --check   # exit 1 when the table in architecture.md is not the code's
 
 The layers are import-linter's contract in pyproject.toml; the modules, their
-first docstring lines, sizes and imports come from the installed package
+first docstring lines and imports come from the installed package
 (grimp builds the import graph, the same one ``lint-imports`` checks).
 """
 
@@ -55,11 +55,11 @@ def modules() -> dict[str, tuple[int, str]]:
 
 def table() -> str:
     names, mods = layers(), modules()
-    rows = ["| layer | module | lines | what it is |", "|---|---|---:|---|"]
+    rows = ["| layer | module | what it is |", "|---|---|---|"]
     for layer in names:
-        for m, (lines, first) in mods.items():
+        for m, (_, first) in mods.items():
             if layer_of(m, names) == layer:
-                rows.append(f"| `{layer.removeprefix('mvsim.')}` | `{m}` | {lines} | {first.replace('|', '/')} |")
+                rows.append(f"| `{layer.removeprefix('mvsim.')}` | `{m}` | {first.replace('|', '/')} |")
     return "\n".join(rows)
 
 
