@@ -232,7 +232,8 @@ def test_the_gains_follow_the_sample_frequencys_presets_until_typed(page, app):
     page.wait_for_function("([sel, v]) => document.querySelector(sel).value === v", arg=[_id("field-controller.force.gains.ki"), f"{inc.ki:.6g}"])
 
 
-def test_cancel_stops_a_run_and_it_says_interrupted(page, app):
+def _run_into_a_long_hold(page, app) -> None:
+    """Start a run from the main page with a 30 s hold and wait until it holds."""
     page.goto(app.url + "/")
     page.locator(_id("field-vbfm.calibration")).fill("paper")
     page.locator(_id("tab-force")).click()
@@ -241,8 +242,17 @@ def test_cancel_stops_a_run_and_it_says_interrupted(page, app):
     page.get_by_text("hold.duration=30.0").wait_for()
     page.locator(_id("run")).click()
     page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('running: hold')", arg=_id("status"), timeout=RUN_TIMEOUT_MS)
+
+
+def _cancel(page) -> None:
+    """Cancel the page's run and wait until it says so."""
     page.locator(_id("cancel")).click()
     page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('interrupted')", arg=_id("status"), timeout=60_000)
+
+
+def test_cancel_stops_a_run_and_it_says_interrupted(page, app):
+    _run_into_a_long_hold(page, app)
+    _cancel(page)
     run_dir = Path(page.locator(_id("run-dir")).inner_text().removeprefix("run directory: ").strip())
     assert mvsim.load(run_dir).status == "interrupted"
     assert page.locator(_id("lamp-gripper_position")).get_attribute("data-state") == "passed"
@@ -253,14 +263,7 @@ def test_cancel_stops_a_run_and_it_says_interrupted(page, app):
 
 def test_the_live_frame_shows_the_latest_picture_without_a_spinner(page, app):
     """Issue 23: the live frame was a loading spinner most of a run (a picture in 8 of 35 samples)."""
-    page.goto(app.url + "/")
-    page.locator(_id("field-vbfm.calibration")).fill("paper")
-    page.locator(_id("tab-force")).click()
-    page.locator(_id("field-hold.duration")).fill("30")
-    page.locator(_id("tab-simulation")).click()
-    page.get_by_text("hold.duration=30.0").wait_for()
-    page.locator(_id("run")).click()
-    page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('running: hold')", arg=_id("status"), timeout=RUN_TIMEOUT_MS)
+    _run_into_a_long_hold(page, app)
     # A spinner that can be seen (with no-spinner Quasar's loading overlay over a new source is empty).
     # Quasar keeps the shown picture while it decodes the next one: a sample sees a picture if any of its images is one.
     look = """sel => { const e = document.querySelector(sel); const imgs = [...e.querySelectorAll('img')];
@@ -273,8 +276,7 @@ def test_the_live_frame_shows_the_latest_picture_without_a_spinner(page, app):
     for _ in range(30):
         samples.append(page.evaluate(look, _id("live-frame")))
         page.wait_for_timeout(200)
-    page.locator(_id("cancel")).click()
-    page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('interrupted')", arg=_id("status"), timeout=60_000)
+    _cancel(page)
     assert not any(s["spinner"] for s in samples), samples
     assert sum(s["picture"] for s in samples) == len(samples), samples  # a picture in every sample
     assert len({s["src"] for s in samples}) >= 5, samples  # and it moves on: the latest frame, not the first

@@ -1,3 +1,0 @@
-- stop_after=jaw_position
-- record.images=10
-- overwrite=true

@@ -1,5 +1,0 @@
-- reference_force=6.5e-05
-- stop_after=force_control
-- vbfm.calibration=paper
-- record.images=none
-- overwrite=true
