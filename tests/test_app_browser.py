@@ -240,14 +240,14 @@ def _run_into_a_long_hold(page, app) -> None:
     page.locator(_id("field-hold.duration")).fill("30")
     page.locator(_id("tab-simulation")).click()
     page.get_by_text("hold.duration=30.0").wait_for()
-    page.locator(_id("run")).click()
-    page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('running: hold')", arg=_id("status"), timeout=RUN_TIMEOUT_MS)
+    page.locator(_id("run")).click(timeout=RUN_TIMEOUT_MS)  # enabled once the page has validated the edits (slow on a loaded machine)
+    page.wait_for_function("sel => { const e = document.querySelector(sel); return e !== null && e.innerText.startsWith('running: hold'); }", arg=_id("status"), timeout=RUN_TIMEOUT_MS)
 
 
 def _cancel(page) -> None:
     """Cancel the page's run and wait until it says so."""
     page.locator(_id("cancel")).click()
-    page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('interrupted')", arg=_id("status"), timeout=60_000)
+    page.wait_for_function("sel => { const e = document.querySelector(sel); return e !== null && e.innerText.startsWith('interrupted'); }", arg=_id("status"), timeout=60_000)
 
 
 def test_cancel_stops_a_run_and_it_says_interrupted(page, app):
