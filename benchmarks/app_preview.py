@@ -1,6 +1,6 @@
 """How long the Image Generation Simulator takes from an edit to the new numbers and views on screen.
 
-    python benchmarks/app_preview.py [--edits 20]
+    python benchmarks/app_preview.py [--edits 20] [--json FILE]
 
 Starts ``mvsim-app`` on a free port and drives Debian's Chromium: each edit sets
 the zoomed focal length and fires the field's input event, and a
@@ -12,19 +12,11 @@ Playwright round trip in the numbers). Issue #13's goal is 300 ms.
 from __future__ import annotations
 
 import argparse
-import os
-import socket
+import json
 import statistics
-import subprocess
-import sys
-import tempfile
-import time
-import urllib.request
 from pathlib import Path
 
-from playwright.sync_api import sync_playwright
-
-ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run"]
+from appserver import browser_page, serving
 
 EDIT = """([value]) => new Promise(resolve => {
   const input = document.querySelector('[data-testid="field-camera.zoom.focal_length"]');
@@ -50,41 +42,22 @@ EDIT = """([value]) => new Promise(resolve => {
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--edits", type=int, default=20)
+    parser.add_argument("--json", type=Path)
     args = parser.parse_args()
-    root = Path(tempfile.mkdtemp(prefix="mvsim-bench-app-"))
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    env = {k: v for k, v in os.environ.items() if k != "PYTEST_CURRENT_TEST"}
-    app = subprocess.Popen([sys.executable, "-m", "mvsim.app", "--port", str(port), "--out", str(root / "outputs"), "--configs", str(root / "configs"),
-                            "--reports", str(root / "reports")], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    url = f"http://127.0.0.1:{port}/preview"
-    try:
-        for _ in range(200):
-            try:
-                urllib.request.urlopen(url, timeout=2)
-                break
-            except OSError:
-                time.sleep(0.3)
-        with sync_playwright() as p:
-            browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=ARGS)
-            page = browser.new_page(viewport={"width": 1600, "height": 1100})
-            page.goto(url)
-            page.wait_for_function("document.querySelector('[data-testid=\"res-pos-after\"]').innerText.includes('um')")
-            page.wait_for_timeout(1000)
-            texts, images, made = [], [], []
-            for k in range(args.edits + 2):
-                f = 30 + (k % 10)  # mm; each edit differs from the one before
-                t_text, t_img = page.evaluate(EDIT, [str(f)])
-                made.append(float(page.locator('[data-testid="timing"]').inner_text().split()[-2]))
-                if k >= 2:  # the first two warm the caches
-                    texts.append(t_text)
-                    images.append(t_img)
-                page.wait_for_timeout(200)
-            browser.close()
-    finally:
-        app.terminate()
-        app.wait(20)
+    with serving() as base, browser_page() as page:
+        url = base + "/preview"
+        page.goto(url)
+        page.wait_for_function("document.querySelector('[data-testid=\"res-pos-after\"]').innerText.includes('um')")
+        page.wait_for_timeout(1000)
+        texts, images, made = [], [], []
+        for k in range(args.edits + 2):
+            f = 30 + (k % 10)  # mm; each edit differs from the one before
+            t_text, t_img = page.evaluate(EDIT, [str(f)])
+            made.append(float(page.locator('[data-testid="timing"]').inner_text().split()[-2]))
+            if k >= 2:  # the first two warm the caches
+                texts.append(t_text)
+                images.append(t_img)
+            page.wait_for_timeout(200)
 
     def row(name: str, v: list[float]) -> str:
         v = sorted(v)
@@ -95,6 +68,10 @@ def main() -> None:
     print(row("the new position resolution on screen", texts))
     print(row("the new views on screen", images))
     print(row("(the server's share: compose, validate, render, encode)", made[2:]))
+    if args.json:
+        v = sorted(images)
+        args.json.write_text(json.dumps({"edits": args.edits, "text_ms_median": statistics.median(texts), "image_ms_median": statistics.median(v),
+                                         "image_ms_p95": v[min(len(v) - 1, int(round(0.95 * (len(v) - 1))))], "server_ms_median": statistics.median(made[2:])}, indent=2) + "\n")
 
 
 if __name__ == "__main__":

@@ -5,16 +5,16 @@
 
 Each repeat runs the episode (calibration excluded) with its parts timed, keeping the scene and
 camera of every period, and then the floor loop: the same work done the bare way in the same
-process. The floor renders those scenes with plain ``cv2.fillPoly`` (anti-aliased, 8 fractional
-bits), blurs the whole frame once by the largest blur of any part (the camera's, and the lens'
+process. The floor is the least work the episode needs (issue 25): it renders those scenes with
+plain ``cv2.fillPoly`` (anti-aliased, 8 fractional bits), restoring only the last frame's parts' boxes, blurs the whole frame once by the largest blur of any part (the camera's, and the lens'
 defocus), applies the light and the camera's noise (the photon sensor's as one Gaussian of its
 variance, each noise term a random slice of a bank of normal values drawn before the loop, as
-mvsim's are), thresholds and takes the moments of the jaws and the object, does the physics'
+mvsim's are), thresholds and takes the moments of the jaws and the object in each part's box (the
+regions the vision reads: the part and a margin for its edge and blur), does the physics'
 collision detection (the object against each part, pymunk's point query) as many times as the
 plant steps (not in the periods it skips because no part can reach the object), and writes the frames ``record.images``
 keeps to an LZ4 MCAP (a noisy frame as its float32 radiance, as mvsim does). ``floor_ratio`` is
-the episode's wall time over the floor's; ``floor_ratio_by_part`` the same per part (the floor's
-full-frame vision costs more than mvsim's, which works in the parts' boxes);
+the episode's wall time over the floor's; ``floor_ratio_by_part`` the same per part;
 ``noise_ms_per_frame`` what drawing one frame's noise costs the camera;
 ``physics_cpu_ms_per_period`` the plant's step in process CPU time per period it steps.
 
@@ -177,6 +177,7 @@ def floor(cfg, scenes: list, poses: list, substeps: int, skipped: set[int]) -> d
         writer.start(profile="", library="floor")
         schema = writer.register_schema(name="raw", encoding="", data=b"")
         channel = writer.register_channel(topic="/camera/image", message_encoding="raw", schema_id=schema)
+        boxes: list[tuple[int, int, int, int]] = []  # the last frame's parts' boxes, restored to blank at the next
         for k, (scene, camera) in enumerate(scenes):
             t0 = time.perf_counter()
             # A failed episode renders a last frame and steps no more.
@@ -189,11 +190,17 @@ def floor(cfg, scenes: list, poses: list, substeps: int, skipped: set[int]) -> d
                         dx, dy = centre[0] - x, centre[1] - y
                         shape.point_query((c * dx + s * dy, -s * dx + c * dy))
             t1 = time.perf_counter()
-            frame[...] = blank
+            for x0, y0, x1, y1 in boxes:
+                frame[y0:y1, x0:x1] = blank[y0:y1, x0:x1]
+            boxes = []
             sigma = cfg.camera.blur_sigma
             for shape in scene.shapes:
-                uv = np.round(camera.project(shape.polygon) * 256.0).astype(np.int32)
-                cv2.fillPoly(frame, [uv], int(shape.grey), lineType=cv2.LINE_AA, shift=8)
+                uv = camera.project(shape.polygon)
+                cv2.fillPoly(frame, [np.round(uv * 256.0).astype(np.int32)], int(shape.grey), lineType=cv2.LINE_AA, shift=8)
+                # The part's pixels and a margin for its edge and the blur: all the vision reads of it.
+                pad = 3 + int(math.ceil(4 * sigma))
+                lo, hi = np.floor(uv.min(axis=0)).astype(int) - pad, np.ceil(uv.max(axis=0)).astype(int) + pad
+                boxes.append((max(lo[0], 0), max(lo[1], 0), min(hi[0], w), min(hi[1], h)))
                 if camera.f_number is not None:
                     sigma = max(sigma, math.hypot(cfg.camera.blur_sigma, camera.blur_sigma(*shape.heights)))
             # One blur of the whole frame by the largest blur of any part (mvsim blurs each part in its box).
@@ -210,9 +217,11 @@ def floor(cfg, scenes: list, poses: list, substeps: int, skipped: set[int]) -> d
                     radiance += noise(bank, rng, image.shape) * np.float32(cfg.camera.noise_std)
                 image = cv2.convertScaleAbs(radiance)
             t2 = time.perf_counter()
-            for level in (jaw, obj):  # the jaws, then the object (and the jaws)
-                _, binary = cv2.threshold(image, level, 1, cv2.THRESH_BINARY_INV)
-                cv2.moments(binary, binaryImage=True)
+            for x0, y0, x1, y1 in boxes:
+                # In each part's box only: the jaws' level, then the object's (and the jaws').
+                for level in (jaw, obj):
+                    _, binary = cv2.threshold(image[y0:y1, x0:x1], level, 1, cv2.THRESH_BINARY_INV)
+                    cv2.moments(binary, binaryImage=True)
             t3 = time.perf_counter()
             if every and k % every == 0:
                 writer.add_message(channel, log_time=k, data=(drawn if noisy else image).tobytes(), publish_time=k)
@@ -280,7 +289,7 @@ def summarise(cfg, overrides: list[str], runs: list[dict]) -> dict:
         "floor_real_time_factor_median": statistics.median(r["simulated_s"] / r["floor_wall_s"] for r in runs),
         "floor_ratio": statistics.median(ratios),
         "floor_ratio_runs": ratios,
-        # Per part, episode over floor: the floor's vision (full-frame moments) can cost more than mvsim's.
+        # Per part, episode over floor.
         "floor_ratio_by_part": {name: statistics.median(r["cost"][name] / r["floor_cost"][name] for r in runs) for name in runs[0]["floor_cost"]},
         "cost_per_period_ms": per_period_ms("cost"),
         "floor_cost_per_period_ms": per_period_ms("floor_cost"),

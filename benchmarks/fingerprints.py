@@ -7,6 +7,9 @@ writing the fingerprints before it and comparing after::
     ... change the code ...
     python benchmarks/fingerprints.py --check /tmp/before.json
 
+``--check`` also lists each metric whose value changed, with its relative change
+(issue 25: which speed-up changed which numbers, and by how much).
+
 The scenarios cover each layer: the ideal and the microscope camera, a turned
 gripper, the piezo actuators, each force controller family, a soft material,
 a slow sample rate and the automatic calibration.
@@ -59,7 +62,31 @@ def fingerprint(overrides: list[str], out: Path) -> dict[str, str]:
     prints["frames"] = f"{count}:{frames.hexdigest()}"
     metrics = out / "metrics.json"
     prints["metrics"] = _sha(metrics.read_bytes()) if metrics.exists() else "-"
-    return prints
+    return prints, (_numbers(json.loads(metrics.read_text())) if metrics.exists() else {})
+
+
+def _numbers(tree, prefix: str = "") -> dict[str, float]:
+    """The numeric leaves of a metrics tree, by dotted key."""
+    out: dict[str, float] = {}
+    items = tree.items() if isinstance(tree, dict) else enumerate(tree) if isinstance(tree, list) else ()
+    for k, v in items:
+        key = f"{prefix}{k}"
+        if isinstance(v, (dict, list)):
+            out.update(_numbers(v, key + "."))
+        elif isinstance(v, (int, float)) and not isinstance(v, bool):
+            out[key] = float(v)
+    return out
+
+
+def changes(want: dict[str, float], got: dict[str, float]) -> list[str]:
+    """The metrics whose value changed: key, before, after, relative change."""
+    rows = []
+    for k in sorted(set(want) & set(got)):
+        a, b = want[k], got[k]
+        if a != b:
+            rel = abs(b - a) / abs(a) if a else float("inf")
+            rows.append(f"  {k}: {a:.6g} -> {b:.6g} ({rel:.2e} relative)")
+    return rows
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -67,20 +94,28 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, help="write the fingerprints here (JSON)")
     parser.add_argument("--check", type=Path, help="compare with fingerprints written before; exit 1 on any difference")
     parser.add_argument("--only", nargs="*", default=None, help="scenario names (default: all)")
+    parser.add_argument("--extra", nargs="*", default=[], help="overrides added to every scenario (e.g. vision.axis_frames=0: one change at a time)")
     args = parser.parse_args(argv)
     names = args.only or list(SCENARIOS)
     got: dict[str, dict[str, str]] = {}
+    values: dict[str, dict[str, float]] = {}
     with tempfile.TemporaryDirectory() as tmp:
         for name in names:
-            got[name] = fingerprint(SCENARIOS[name], Path(tmp) / name)
+            got[name], values[name] = fingerprint(SCENARIOS[name] + args.extra, Path(tmp) / name)
             print(f"{name}: {len(got[name])} fingerprints", flush=True)
     if args.out:
-        args.out.write_text(json.dumps(got, indent=1, sort_keys=True) + "\n")
+        args.out.write_text(json.dumps({"fingerprints": got, "metrics": values}, indent=1, sort_keys=True) + "\n")
     if args.check:
-        want = json.loads(args.check.read_text())
+        before = json.loads(args.check.read_text())
+        want = before["fingerprints"]
         bad = [f"{n}/{k}" for n in names for k in sorted(set(want.get(n, {})) | set(got[n])) if want.get(n, {}).get(k) != got[n].get(k)]
         total = sum(len(got[n]) for n in names)
         print(f"{total - len(bad)} of {total} fingerprints identical" + (f"; differ: {' '.join(bad[:20])}" if bad else ""))
+        for n in names:
+            rows = changes(before.get("metrics", {}).get(n, {}), values[n])
+            if rows:
+                print(f"{n}: {len(rows)} metrics changed")
+                print("\n".join(rows))
         return 1 if bad else 0
     return 0
 

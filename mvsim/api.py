@@ -24,10 +24,7 @@ import secrets
 from pathlib import Path
 from typing import Any, Sequence
 
-import yaml
-from omegaconf import OmegaConf
-
-from mvsim.runner.configure import build_config, compose, configure, experiments
+from mvsim.runner.configure import compose, configure, experiments
 from mvsim.runner.results import Run, find, load
 
 __all__ = ["Run", "compose", "configure", "default_run_dir", "experiments", "find", "gains", "generate_images", "load", "report", "run"]
@@ -79,24 +76,11 @@ def run(overrides: Sequence[str] | None = None, out: str | Path | None = None, w
         ``completed`` is False for a run whose stage failed; bad input raises
         :class:`mvsim.schema.ConfigError` before anything runs.
     """
-    from mvsim.runner.execute import execute
+    from mvsim.runner.job import run_job
 
-    overrides = list(overrides or [])
-    cfg = compose(overrides)
-    build_config(cfg)  # bad input raises here, before a directory is made
     run_dir = Path(out) if out is not None else default_run_dir()
-    from mvsim.runner.tasks import Progress
-
-    execute(cfg, run_dir, None, False, on_claim=lambda d: _write_hydra_files(d, cfg, overrides), progress=Progress(watcher=watch))
+    run_job(list(overrides or []), run_dir, watch)
     return load(run_dir)
-
-
-def _write_hydra_files(run_dir: Path, cfg, overrides: list[str]) -> None:
-    """What Hydra writes for a command-line run and readers look for: ``.hydra/config.yaml``, ``overrides.yaml``."""
-    hydra_dir = run_dir / ".hydra"
-    hydra_dir.mkdir(parents=True, exist_ok=True)
-    OmegaConf.save(cfg, hydra_dir / "config.yaml")
-    (hydra_dir / "overrides.yaml").write_text(yaml.safe_dump(overrides))
 
 
 def report(run_dirs: Sequence[str | Path], out: str | Path) -> dict[str, Any]:

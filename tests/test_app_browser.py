@@ -134,6 +134,57 @@ def test_the_preview_shows_the_papers_resolutions_and_follows_the_zoom(page, app
     assert page.locator(_id("fits")).inner_text().strip().endswith("fits the view")
 
 
+# Counts the preview image's source changes (each a new render shown) from the moment it is installed.
+COUNT_IMAGES = """sel => { window.__renders = 0; const box = document.querySelector(sel); let last = null;
+    const seen = () => { const imgs = [...box.querySelectorAll('img')]; const src = imgs.length ? imgs[imgs.length - 1].getAttribute('src') : null;
+        if (src !== last) { last = src; window.__renders += 1; } };
+    seen(); window.__renders = 0;
+    new MutationObserver(seen).observe(box, {subtree: true, childList: true, attributes: true, attributeFilter: ['src']}); }"""
+
+
+# Twenty edits of a field at once, as fast as the page sends them (a drag's moves outrun the server).
+BURST = """([sel, values]) => { const input = document.querySelector(sel);
+    const setter = Object.getOwnPropertyDescriptor(HTMLInputElement.prototype, 'value').set;
+    for (const v of values) { setter.call(input, v); input.dispatchEvent(new Event('input', {bubbles: true})); } }"""
+
+
+def test_a_burst_of_edits_coalesces_and_the_last_value_wins(page, app):
+    """Issue 25: dragging a slider queued 17 full reloads for 20 mouse moves. The edits made while one
+    preview is computed fold into the next: a few renders for twenty edits, and the last value is shown."""
+    page.goto(app.url + "/preview")
+    _text_is(page, "res-pos-after", "1.12 um")
+    page.evaluate(COUNT_IMAGES, _id("preview-image"))
+    values = [f"{20 + k}" for k in range(20)]  # mm, the last 39
+    page.evaluate(BURST, [_id("field-camera.zoom.focal_length"), values])
+    expected = mvsim.generate_images(["camera.zoom.focal_length=0.039"]).table
+    _text_is(page, "res-pos-after", f"{expected['position_resolution_after_um']:.2f} um", timeout=60_000)
+    page.wait_for_timeout(1500)  # anything still queued would show now
+    renders = page.evaluate("window.__renders")
+    assert page.locator(_id("field-camera.zoom.focal_length")).input_value() == "39"
+    assert page.locator(_id("res-pos-after")).inner_text().strip() == f"{expected['position_resolution_after_um']:.2f} um"
+    assert 1 <= renders <= 5, f"{renders} renders for 20 edits"
+
+
+def test_a_dragged_slider_ends_on_its_last_value(page, app):
+    """The slider beside a field, dragged end to end: the field and the numbers follow to its last value."""
+    page.goto(app.url + "/preview")
+    _text_is(page, "res-pos-after", "1.12 um")
+    # The slider beside the field: in the nearest element around the field that holds a slider.
+    slider = page.locator(_id("field-camera.zoom.focal_length")).locator("xpath=ancestor::div[.//div[contains(@class, 'q-slider')]][1]").locator(".q-slider")
+    box = slider.bounding_box()
+    y = box["y"] + box["height"] / 2
+    page.mouse.move(box["x"] + 2, y)
+    page.mouse.down()
+    page.mouse.move(box["x"] + box["width"] - 2, y, steps=20)
+    page.mouse.up()
+    # Near the slider's right end (60 mm): where the last move let go of it.
+    page.wait_for_function("sel => Number(document.querySelector(sel).value) >= 55", arg=_id("field-camera.zoom.focal_length"))
+    page.wait_for_timeout(1000)
+    last = float(page.locator(_id("field-camera.zoom.focal_length")).input_value())
+    expected = mvsim.generate_images([f"camera.zoom.focal_length={last / 1e3!r}"]).table
+    _text_is(page, "res-pos-after", f"{expected['position_resolution_after_um']:.2f} um", timeout=60_000)
+
+
 def test_an_invalid_value_shows_the_command_lines_message_at_its_field(page, app, tmp_path):
     page.goto(app.url + "/preview")
     _text_is(page, "res-pos-after", "1.12 um")

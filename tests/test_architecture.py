@@ -73,7 +73,7 @@ def test_the_public_names_and_commands_are_there():
     for name in mvsim.__all__:
         assert callable(getattr(mvsim, name)), name
     scripts = {e.name: e for e in metadata.entry_points(group="console_scripts") if e.value.startswith("mvsim.")}
-    assert set(scripts) == {"mvsim", "mvsim-playback", "mvsim-report", "mvsim-reproduce", "mvsim-check", "mvsim-app"}
+    assert set(scripts) == {"mvsim", "mvsim-playback", "mvsim-report", "mvsim-reproduce", "mvsim-check", "mvsim-tune", "mvsim-app"}
     for entry in scripts.values():
         assert callable(entry.load()), entry.value
 

@@ -274,6 +274,8 @@ CONFIG_CASES = [
     ("vision.contact_clearance_px=-0.5", "vision.contact_clearance_px"),
     ("vision.contact_clearance_px=100", "vision.contact_clearance_px"),
     ("vision.contact_clearance_px=nan", "vision.contact_clearance_px"),
+    ("vision.axis_frames=-1", "vision.axis_frames"),
+    ("vision.axis_frames=100000", "vision.axis_frames"),
     # -- VBFM calibration files
     ("vbfm.calibration=/nonexistent/calibration.json", "vbfm.calibration"),
     ("vbfm.calibration={inputs}", "vbfm.calibration"),

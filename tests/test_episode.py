@@ -19,7 +19,7 @@ SECTIONS = {
     "gripper_position": {"settling_time_x_s", "settling_time_y_s", "steady_state_error_x_px", "steady_state_error_y_px", "overshoot_x_px", "overshoot_y_px"},
     "camera_control": {"position_resolution_before_um", "position_resolution_after_um", "motion_range_before_mm", "motion_range_after_mm"},
     "jaw_position": {"contact_detection_gap_um", "contact_force_at_detection_uN", "adjustment_time_s", "max_contact_force_uN", "length_measurements", "object_length_um"},
-    "force_control": {"measured_position_resolution_um", "measured_force_resolution_uN", "gap_noise_um", "position_resolution_um", "force_resolution_uN", "max_force_error_uN", "settling_time_s", "steady_state_error_pct"},
+    "force_control": {"measured_position_resolution_um", "measured_force_resolution_uN", "gap_noise_um", "position_resolution_um", "force_resolution_uN", "max_force_error_uN", "settling_time_s", "steady_state_error_pct", "overshoot_pct"},
     "hold": {"max_force_error_uN"},
     "release": {"detached", "release_time_s", "stuck_to_tip", "drag_um"},
 }

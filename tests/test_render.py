@@ -99,3 +99,65 @@ def test_render_into_reuses_its_buffer_and_matches_render():
         out = b.render_into(scene, cam)
         assert out is first
         assert np.array_equal(out, a.render(scene, cam))
+
+
+def _box_scene(x0_um: float) -> Scene:
+    return Scene((Shape("part", rectangle(x0_um * 1e-6, 10e-6, 20e-6, 30e-6), FG, (0.0, 0.0)),))
+
+
+def test_a_scene_that_did_not_move_keeps_its_frame_and_one_that_moved_is_drawn_again(monkeypatch):
+    """Issue 25: outlines within REUSE_TOLERANCE_PX of where they were drawn reuse the canvas; beyond it the frame is drawn."""
+    from mvsim.imaging import render
+
+    cam = _camera()
+    r = Renderer(cam.resolution, BG, 0.0, 0.0, np.random.default_rng(0))
+    drawn = []
+    real = Renderer._draw_canvas
+    monkeypatch.setattr(Renderer, "_draw_canvas", lambda self, o, c: drawn.append(1) or real(self, o, c))
+    first = r.render_into(_box_scene(20.0), cam).copy()
+    again = r.render_into(_box_scene(20.0 + 0.5 * render.REUSE_TOLERANCE_PX), cam)  # 1 px = 1 um
+    assert len(drawn) == 1 and np.array_equal(again, first)
+    moved = r.render_into(_box_scene(20.3), cam)
+    assert len(drawn) == 2 and not np.array_equal(moved, first)
+    assert np.array_equal(moved, Renderer(cam.resolution, BG, 0.0, 0.0, np.random.default_rng(0)).render(_box_scene(20.3), cam))
+
+
+def test_a_noisy_camera_exposes_a_kept_canvas_with_new_noise():
+    cam = _camera()
+    r = Renderer(cam.resolution, BG, 3.0, 0.0, np.random.default_rng(0))
+    a = r.render_into(_box_scene(20.0), cam).copy()
+    b = r.render_into(_box_scene(20.0), cam).copy()
+    assert not np.array_equal(a, b)  # the scene kept, the noise drawn again
+    assert abs(float(a.mean()) - float(b.mean())) < 1.0
+
+
+def test_a_squeezed_outline_finds_each_edge_pixels_nearest_segment():
+    """The object pressed flat (a star-shaped outline with corners, 1440 vertices of 0.13 px here): each
+    band pixel's coverage is clip(0.5 - d) of its exact signed distance d to the whole outline (OpenCV's
+    pointPolygonTest over every segment), whatever segment its angle names first."""
+    import cv2
+
+    from mvsim.imaging import coverage
+    from mvsim.sim.geometry import disc_outline
+
+    cam = _camera(96)
+    outline = disc_outline((0.0, 0.0), 30e-6, [(0.0, 1.0, 4e-6), (0.0, -1.0, 4e-6)], 1440, 0.3)
+    uv = cam.project(outline)
+    assert not coverage.is_smooth(uv) and coverage.star_angles(uv) is not None  # the path under test
+    img = Renderer(cam.resolution, BG, 0.0, 0.0, np.random.default_rng(0)).render(Scene((Shape("object", outline, FG, (0.0, 0.0)),)), cam)
+    contour = uv.astype(np.float32).reshape(-1, 1, 2)
+    rows, cols = np.nonzero((img > FG) & (img < BG))
+    assert len(rows) > 100
+    for v, u in zip(rows, cols):
+        d = cv2.pointPolygonTest(contour, (float(u), float(v)), True)  # > 0 inside
+        want = BG + np.clip(0.5 + d, 0.0, 1.0) * (FG - BG)
+        assert abs(float(img[v, u]) - want) <= 0.51 + 0.01 * (BG - FG), (u, v)
+
+
+def test_render_between_two_render_intos_does_not_leave_a_stale_buffer():
+    cam = _camera()
+    r = Renderer(cam.resolution, BG, 0.0, 0.0, np.random.default_rng(0))
+    a = r.render_into(_box_scene(20.0), cam).copy()
+    b = r.render(_box_scene(30.0), cam)
+    again = r.render_into(_box_scene(30.0), cam)
+    assert np.array_equal(again, b) and not np.array_equal(again, a)

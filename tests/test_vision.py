@@ -126,3 +126,54 @@ def test_contact_is_the_background_left_between_jaw_and_object(config, clearance
     vision.measure_widths(renderer.render(initial_scene(cfg.gripper, cfg.object, cfg.scene, dataclasses.replace(pose, jaw_gap=260e-6)), cam), cam)
     scene = initial_scene(cfg.gripper, cfg.object, cfg.scene, dataclasses.replace(pose, jaw_gap=cfg.object.diameter / 2 + clearance_um * 1e-6))
     assert vision.gap(renderer.render(scene, cam), cam).contact == (touching, touching)
+
+
+def test_the_axis_is_fitted_on_a_cameras_first_frames_then_held_until_the_stage_turns(monkeypatch):
+    """Issue 25: vision.axis_frames. The fit's count is what is checked: it runs on the first frames of a
+    camera only, again after a commanded turn (forget) or a new camera, and on every frame with 0."""
+    from dataclasses import replace
+
+    from mvsim.vision import axis
+
+    calls = []
+    monkeypatch.setattr(axis, "axis_angle", lambda frame, p: calls.append(1) or 0.01 * len(calls))
+    cfg = Config()
+    cam = Camera.from_config(cfg.camera, plane_z(cfg.gripper))
+    frame = np.full(tuple(cam.resolution)[::-1], 200, np.uint8)
+    held = axis.HeldAxis(replace(cfg.vision, axis_frames=3))
+    angles = [held.view(frame, cam).angle for _ in range(6)]
+    assert len(calls) == 3 and angles[3:] == [angles[2]] * 3  # held: the mean of the first three
+    held.forget()
+    held.view(frame, cam)
+    assert len(calls) == 4
+    held.view(frame, replace(cam, focal_length=cam.focal_length * 2))
+    assert len(calls) == 5
+    every = axis.HeldAxis(replace(cfg.vision, axis_frames=0))
+    for _ in range(4):
+        every.view(frame, cam)
+    assert len(calls) == 9
+
+
+def test_a_commanded_turn_makes_the_loop_fit_the_axis_again(config, monkeypatch):
+    from mvsim.control.episode import Loop, StageBase, Step
+    from mvsim.data.recorder import Memory
+    from mvsim.sim.state import Command
+    from mvsim.vision import vbfm
+
+    cfg = config("stop_after=gripper_position")
+    loop = Loop(cfg, vbfm.PAPER, Memory())
+    forgotten = []
+    monkeypatch.setattr(loop.vision.held_axis, "forget", lambda: forgotten.append(loop.plant.time))
+
+    class Turn(StageBase):
+        name = "gripper_position"
+
+        def __init__(self):
+            self.n = 0
+
+        def step(self, loop, frame):
+            self.n += 1
+            return Step(Command(omega=0.01 if self.n == 2 else 0.0), done=self.n == 4)
+
+    loop.run([Turn()], None)
+    assert len(forgotten) == 1

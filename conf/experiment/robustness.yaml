@@ -1,10 +1,13 @@
 # @package _global_
-# Issue 10: does the closed loop survive realistic images and actuators? Blur x noise x gripper angle
-# x start x camera preset x actuator preset, two seeds each: 192 full episodes. The report gives the
-# success rate and the paper's bounds per condition.
+# Issue 10: does the closed loop survive realistic images and actuators? Camera preset x actuator
+# preset x blur x noise x start, a 2^(5-1) half fraction of resolution V (issue 25: every main effect
+# and two-factor interaction still estimated), crossed with the gripper angle and two seeds: 96 full
+# episodes of the full factorial's 192. The report gives the success rate and the paper's bounds per
+# condition, and each factor's effect.
 #   mvsim -m experiment=robustness
 defaults:
   - override /task: episode
+  - override /hydra/sweeper: design
 
 label: robustness
 hold:
@@ -14,6 +17,7 @@ record:
 
 hydra:
   sweeper:
+    fraction: [camera, actuator, camera.blur_sigma, camera.noise_std, +start]
     params:
       camera: ideal,microscope
       actuator: ideal,piezo

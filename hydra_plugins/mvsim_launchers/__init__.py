@@ -1,8 +1,8 @@
-"""mvsim's submitit launchers where Hydra instantiates launchers from: the hydra_plugins namespace package.
+"""mvsim's submitit launchers and its designed sweeper where Hydra instantiates plugins from: the hydra_plugins namespace package.
 
-The code is mvsim.runner.launchers; these subclasses only give the classes names under hydra_plugins.
+The code is mvsim.runner.launchers and mvsim.runner.design; these subclasses only give the classes names under hydra_plugins.
 """
-from mvsim.runner import launchers
+from mvsim.runner import design, launchers
 
 
 class LocalLauncher(launchers.LocalLauncher):
@@ -10,4 +10,8 @@ class LocalLauncher(launchers.LocalLauncher):
 
 
 class SlurmLauncher(launchers.SlurmLauncher):
+    pass
+
+
+class DesignSweeper(design.DesignSweeper):
     pass

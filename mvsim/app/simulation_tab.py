@@ -21,7 +21,7 @@ LAMP = {"idle": "grey-5", "running": "amber-7", "passed": "green-6", "failed": "
 class SimulationTab:
     def __init__(self, page: Page):
         self.page = page
-        self.controls = JobControls(self.poll, 0.2)
+        self.controls = JobControls(self.poll, 0.1)
         self.stop_after: str | None = None
         self.switches: dict[str, ui.switch] = {}
         self.lamps: dict[str, ui.icon] = {}

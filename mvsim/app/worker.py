@@ -31,7 +31,7 @@ from typing import Any, Sequence
 import cv2
 import numpy as np
 
-LIVE_INTERVAL = 0.2  # s between live frames sent to the page
+LIVE_INTERVAL = 0.1  # s between live frames sent to the page (up to 10 a second: the page polls as often)
 LIVE_WIDTH = 500  # px, width of a live frame as sent to the page
 _CONTEXT = mp.get_context("spawn")  # a fork would copy the web server's threads and sockets
 

@@ -112,17 +112,21 @@ class Loop:
             step = Step(STOP) if seen is None else stage.step(self, seen)
             truth = self.plant.truth()
             self.recorder.frame(t, frame, self.camera.intrinsic_matrix, self.renderer.source)
-            record = self._record(t, stage.name, step, truth)
+            record = self.state_record(t, stage.name, step, truth)
             if fault is not None:
                 record["fault"] = fault
             self.recorder.state(record)
             if self.progress is not None:
                 self.progress.observe(frame, record)
+            if step.command.omega != 0.0:
+                # The vision holds the gripper axis while the stage does not turn (vision.axis_frames).
+                self.vision.held_axis.forget()
             self.plant.step(step.command)
             if step.done:
                 return
 
-    def _record(self, t: float, stage: str, step: Step, truth: GroundTruth) -> dict[str, Any]:
+    def state_record(self, t: float, stage: str, step: Step, truth: GroundTruth) -> dict[str, Any]:
+        """One period's state record: what the stage measured and commanded, the truth beside, the camera."""
         cam = self.camera
         res = cam.position_resolution
         err = (truth.object_centre[0] - truth.tips_centre[0], truth.object_centre[1] - truth.tips_centre[1])

@@ -20,7 +20,9 @@ Definitions
   paper's settling band, whatever ``force_control.band`` ends the stage with);
   judged over force control and hold; steady-state error = |mean true force
   - reference| / reference over the last ``SSE_WINDOW_S`` of hold (the
-  whole hold if shorter; None without a hold), in %; max force error =
+  whole hold if shorter; None without a hold), in %; overshoot = largest
+  true force above the reference over force control and hold, % of the
+  reference (0 if it never passes it); max force error =
   largest |measured - true force| over the stage (the VBFM error, paper
   Table 4); position resolution as the paper defines it (Eq. 3 at the zoomed
   camera, times the method's step: half a pixel for the centre-point method,
@@ -143,7 +145,7 @@ METHOD_STEP_PX = {"center_point": 0.5, "find_peaks": 1.0}
 
 
 def force_control(df: pd.DataFrame, reference: float, slope: float, resolution_m_per_px: float, method: str, band: float = FORCE_BAND, window: float = SSE_WINDOW_S) -> dict[str, Any]:
-    """VBFM error, settling and steady-state error of the true force, and the paper-definition resolutions."""
+    """VBFM error, settling, steady-state error and overshoot of the true force, and the paper-definition resolutions."""
     rows = stage_rows(df, "force_control")
     if rows.empty:
         return {}
@@ -165,6 +167,8 @@ def force_control(df: pd.DataFrame, reference: float, slope: float, resolution_m
         "max_force_error_uN": float(np.nanmax(np.abs(measured - true[: len(rows)]))) * UN if np.isfinite(measured).any() else None,
         "settling_time_s": settling_time(t, np.abs(true - reference) <= band * reference, t[0]),
         "steady_state_error_pct": sse,
+        # The true force's largest excursion above the reference over force control and the hold.
+        "overshoot_pct": float(max(0.0, np.nanmax(true) - reference) / reference * PCT),
     }
 
 

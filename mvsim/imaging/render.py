@@ -15,6 +15,7 @@ import cv2
 import numpy as np
 
 from mvsim.imaging.camera import Camera
+from mvsim.imaging.coverage import STAR_SPAN_PX, band_signed_distance, blend, interval_cover, is_pixel_aligned_box, is_smooth, smooth_signed_distance, star_angles
 from mvsim.imaging.sensor import Draw, Exposure, FrameSource
 from mvsim.schema import CameraConfig, IlluminationConfig, SensorConfig
 from mvsim.sim.scene import Scene
@@ -24,44 +25,7 @@ _SHIFT = 8  # fractional bits OpenCV uses for vertex coordinates
 # an edge shift of 1e-3 px changes an edge pixel by 0.2 grey levels at most, below one level.
 REUSE_TOLERANCE_PX = 1e-3
 _SCALE = float(1 << _SHIFT)
-
-
-def _band_signed_distance(px: np.ndarray, seg: np.ndarray, poly: np.ndarray) -> np.ndarray:
-    """Signed distance (P,) of points (P, 2) to a closed polygon (E, 2); < 0 inside.
-
-    ``seg`` (P,) names a segment drawn through each point; the nearest segment
-    is searched among it and its neighbours.
-    """
-    e = poly.shape[0]
-    ax, ay = poly[:, 0], poly[:, 1]
-    ex, ey = np.roll(ax, -1) - ax, np.roll(ay, -1) - ay
-    len2 = np.maximum(ex * ex + ey * ey, 1e-24)
-    orient = 1.0 if float(np.dot(ax, np.roll(ay, -1)) - np.dot(np.roll(ax, -1), ay)) > 0 else -1.0
-    reach = 1 if len2.min() >= 9.0 else 2  # the 3 px band spans at most this many neighbours
-    cand = (seg[:, None] + np.arange(-reach, reach + 1)[None, :]) % e
-    x, y = px[:, 0:1], px[:, 1:2]
-    dx, dy = x - ax[cand], y - ay[cand]
-    cx, cy = ex[cand], ey[cand]
-    t = np.clip((dx * cx + dy * cy) / len2[cand], 0.0, 1.0)
-    qx, qy = dx - t * cx, dy - t * cy
-    d2 = qx * qx + qy * qy
-    best = d2.argmin(axis=1)
-    rows = np.arange(px.shape[0])
-    k = cand[rows, best]
-    tk = t[rows, best]
-    dist = np.sqrt(d2[rows, best])
-    # Outer side of segment k's line (> 0 outside), in px.
-    side = orient * (dx[rows, best] * ey[k] - dy[rows, best] * ex[k])
-    at_vertex = (tk <= 0.0) | (tk >= 1.0)
-    if np.any(at_vertex):
-        # Near a vertex the sign comes from whichever adjacent edge's line is farther.
-        v = np.where(tk <= 0.0, k, (k + 1) % e)[at_vertex]
-        p, n = (v - 1) % e, v
-        xv, yv = px[at_vertex, 0], px[at_vertex, 1]
-        s_prev = orient * ((xv - ax[p]) * ey[p] - (yv - ay[p]) * ex[p]) / np.sqrt(len2[p])
-        s_next = orient * ((xv - ax[n]) * ey[n] - (yv - ay[n]) * ex[n]) / np.sqrt(len2[n])
-        side[at_vertex] = np.where(np.abs(s_prev) > np.abs(s_next), s_prev, s_next)
-    return np.where(side > 0, dist, -dist)
+_Outline = tuple[str, float, np.ndarray, tuple[float, float]]  # a shape's name, grey level, vertices (px) and heights (m)
 
 
 class Renderer:
@@ -127,6 +91,9 @@ class Renderer:
         self._bands: dict[str, tuple] = {}  # shape name -> its last outline's band, reused while unchanged
         self._frame: np.ndarray | None = None  # render_into's buffer
         self._frame_dirty: list[tuple[int, int, int, int]] = []
+        self._frame_current = False  # whether render_into's buffer holds the canvas as it is
+        # The camera and the outlines (shape name, grey, vertices in px) the canvas holds.
+        self._drawn: tuple[Camera, list[_Outline]] | None = None
 
     @classmethod
     def for_camera(cls, cfg: CameraConfig, background: int, rng: np.random.Generator, noise_std: float | None = None) -> "Renderer":
@@ -141,32 +108,71 @@ class Renderer:
 
     def render(self, scene: Scene, camera: Camera) -> np.ndarray:
         """The mono8 frame (h, w) of ``scene`` as ``camera`` sees it (a new array)."""
-        return self._render(scene, camera, self._blank.copy(), fresh=True)
+        return self._render(self._outlines(scene, camera), camera, self._blank.copy(), fresh=True)
 
     def render_into(self, scene: Scene, camera: Camera) -> np.ndarray:
         """Like :meth:`render`, into one buffer kept by the renderer and overwritten by the
         next call: only the pixels that changed are written, no full-frame copy."""
+        outlines = self._outlines(scene, camera)
+        if self._frame_current and self.exposure.identity and self._unchanged(outlines, camera):
+            # The scene as last drawn into the buffer, and no noise: the buffer already holds its frame.
+            return self._frame
         if self._frame is None:
             self._frame = self._blank.copy()
         else:
             for x0, y0, x1, y1 in self._frame_dirty:
                 self._frame[y0:y1, x0:x1] = self._blank[y0:y1, x0:x1]
-        return self._render(scene, camera, self._frame, fresh=False)
+        return self._render(outlines, camera, self._frame, fresh=False)
 
-    def _render(self, scene: Scene, camera: Camera, frame: np.ndarray, fresh: bool) -> np.ndarray:
+    @staticmethod
+    def _outlines(scene: Scene, camera: Camera) -> list[_Outline]:
+        return [(shape.name, float(shape.grey), camera.project(shape.polygon), tuple(shape.heights)) for shape in scene.shapes]
+
+    def _unchanged(self, outlines: list[_Outline], camera: Camera) -> bool:
+        """Whether the canvas holds these outlines, each within REUSE_TOLERANCE_PX of where it was drawn."""
+        if self._drawn is None or self._drawn[0] != camera or len(self._drawn[1]) != len(outlines):
+            return False
+        for (name, grey, uv, heights), (drawn_name, drawn_grey, drawn_uv, drawn_heights) in zip(outlines, self._drawn[1]):
+            if name != drawn_name or grey != drawn_grey or heights != drawn_heights or uv.shape != drawn_uv.shape or np.abs(uv - drawn_uv).max() > REUSE_TOLERANCE_PX:
+                return False
+        return True
+
+    def _render(self, outlines: list[_Outline], camera: Camera, frame: np.ndarray, fresh: bool) -> np.ndarray:
         if camera.resolution != self.resolution:
             raise ValueError(f"renderer is {self.resolution} px, camera is {camera.resolution} px")
+        if self._unchanged(outlines, camera):
+            # Nothing moved by more than the tolerance: the canvas is this scene's radiance already.
+            boxes = self._canvas_dirty
+        else:
+            boxes = self._draw_canvas(outlines, camera)
+        w, h = self.resolution
+        if not self.exposure.identity:
+            self.draws = self.exposure.draws(self._rng)
+            frame[...] = self.exposure.expose(self._canvas, self.draws)
+            dirty = [(0, 0, w, h)]
+        else:
+            for x0, y0, x1, y1 in boxes:
+                # Without noise every value is a blend of grey levels in [0, 255]: round only.
+                frame[y0:y1, x0:x1] = cv2.convertScaleAbs(self._canvas[y0:y1, x0:x1])
+            dirty = boxes
+        if not fresh:
+            self._frame_dirty = dirty
+            self._frame_current = True
+        return frame
+
+    def _draw_canvas(self, outlines: list[_Outline], camera: Camera) -> list[tuple[int, int, int, int]]:
+        """Draw the outlines' radiance on the canvas (restored to the background first); the boxes drawn into."""
         canvas, cover = self._canvas, self._cover
         for x0, y0, x1, y1 in self._canvas_dirty:
             canvas[y0:y1, x0:x1] = self._grey
             cover[y0:y1, x0:x1] = 0.0
-        w, h = self.resolution
+        h, w = canvas.shape
         boxes = []
         if camera.f_number is not None:
-            boxes = self._draw_layers(scene, camera)
+            boxes = self._draw_layers(outlines, camera)
         else:
-            for shape in scene.shapes:
-                box = self._draw(canvas, camera.project(shape.polygon), float(shape.grey), shape.name, cover)
+            for name, grey, uv, _ in outlines:
+                box = self._draw(canvas, uv, grey, name, cover)
                 if box is not None:
                     boxes.append(box)
         if camera.f_number is None and self.blur_sigma > 0 and boxes:
@@ -178,21 +184,12 @@ class Renderer:
             roi = canvas[y0:y1, x0:x1]
             roi[...] = cv2.GaussianBlur(roi, (0, 0), self.blur_sigma, borderType=cv2.BORDER_REPLICATE)
             boxes = [(x0, y0, x1, y1)]
-        if not self.exposure.identity:
-            self.draws = self.exposure.draws(self._rng)
-            frame[...] = self.exposure.expose(canvas, self.draws)
-            dirty = [(0, 0, w, h)]
-        else:
-            for x0, y0, x1, y1 in boxes:
-                # Without noise every value is a blend of grey levels in [0, 255]: round only.
-                frame[y0:y1, x0:x1] = cv2.convertScaleAbs(canvas[y0:y1, x0:x1])
-            dirty = boxes
-        if not fresh:
-            self._frame_dirty = dirty
         self._canvas_dirty = boxes
-        return frame
+        self._drawn = (camera, [(name, grey, uv.copy(), heights) for name, grey, uv, heights in outlines])
+        self._frame_current = False  # render_into's buffer holds an earlier canvas now
+        return boxes
 
-    def _draw_layers(self, scene: Scene, camera: Camera) -> list[tuple[int, int, int, int]]:
+    def _draw_layers(self, outlines: list[_Outline], camera: Camera) -> list[tuple[int, int, int, int]]:
         """Composite each shape's coverage, blurred by its own lens blur, onto the canvas."""
         canvas = self._canvas
         h, w = canvas.shape
@@ -200,11 +197,11 @@ class Renderer:
             self._layer = np.zeros_like(canvas)
         layer = self._layer
         boxes = []
-        for shape in scene.shapes:
-            box = self._draw(layer, camera.project(shape.polygon), 1.0, shape.name)
+        for name, grey, uv, heights in outlines:
+            box = self._draw(layer, uv, 1.0, name)
             if box is None:
                 continue
-            sigma = math.hypot(self.blur_sigma, camera.blur_sigma(*shape.heights))
+            sigma = math.hypot(self.blur_sigma, camera.blur_sigma(*heights))
             if sigma > 0:
                 pad = int(math.ceil(4 * sigma)) + 1
                 box = (max(box[0] - pad, 0), max(box[1] - pad, 0), min(box[2] + pad, w), min(box[3] + pad, h))
@@ -214,7 +211,7 @@ class Renderer:
                 # Replicated: a part that runs off the image goes on beyond it, as without a lens.
                 alpha[...] = cv2.GaussianBlur(alpha, (0, 0), sigma, borderType=cv2.BORDER_REPLICATE)
             roi = canvas[y0:y1, x0:x1]
-            roi += alpha * (np.float32(shape.grey) - roi)
+            roi += alpha * (np.float32(grey) - roi)
             alpha[...] = 0.0
             boxes.append(box)
         return boxes
@@ -223,7 +220,7 @@ class Renderer:
         """Composite one polygon (vertices in px) onto ``img``; returns its pixel box.
 
         With ``covered`` (what earlier shapes cover of each pixel, updated here) an edge pixel
-        that an earlier shape's edge shares is composited as abutting (:func:`_blend`)."""
+        that an earlier shape's edge shares is composited as abutting (:func:`blend`)."""
         h, w = img.shape
         x0 = max(int(np.floor(uv[:, 0].min())) - 2, 0)
         y0 = max(int(np.floor(uv[:, 1].min())) - 2, 0)
@@ -231,33 +228,23 @@ class Renderer:
         y1 = min(int(np.ceil(uv[:, 1].max())) + 3, h)
         if x0 >= x1 or y0 >= y1:
             return None
-        if _is_pixel_aligned_box(uv):
+        if is_pixel_aligned_box(uv):
             # Separable exact pixel-area coverage of a box aligned with the pixel grid: the
             # fully covered core is filled, the partial rim rows and columns blended.
-            cx = _interval_cover(np.arange(x0, x1), uv[:, 0].min(), uv[:, 0].max()).astype(np.float32)
-            cy = _interval_cover(np.arange(y0, y1), uv[:, 1].min(), uv[:, 1].max()).astype(np.float32)
-            fx, fy = np.nonzero(cx >= 1.0)[0], np.nonzero(cy >= 1.0)[0]
+            cx = interval_cover(np.arange(x0, x1), uv[:, 0].min(), uv[:, 0].max()).astype(np.float32)
+            cy = interval_cover(np.arange(y0, y1), uv[:, 1].min(), uv[:, 1].max()).astype(np.float32)
             roi = img[y0:y1, x0:x1]
-            croi = None if covered is None else covered[y0:y1, x0:x1]
+            # One pass over the box (a few thousand pixels): the core's share is 1, so it takes
+            # the grey exactly, and the rim is blended; fewer, larger array operations than
+            # filling the core and blending four rim strips apart.
+            share = np.outer(cy, cx)
             g = np.float32(grey)
-            if fx.size and fy.size:
-                a, b, c, d = fy[0], fy[-1] + 1, fx[0], fx[-1] + 1
-                roi[a:b, c:d] = g
-                if croi is not None:
-                    croi[a:b, c:d] = 1.0
-                strips = ((slice(0, a), slice(None)), (slice(b, None), slice(None)), (slice(a, b), slice(0, c)), (slice(a, b), slice(d, None)))
+            if covered is None:
+                roi += share * (g - roi)
             else:
-                strips = ((slice(None), slice(None)),)
-            for rows, cols in strips:
-                part = roi[rows, cols]
-                if part.size:
-                    share = np.outer(cy[rows], cx[cols])
-                    if croi is None:
-                        part += share * (g - part)
-                    else:
-                        prev = croi[rows, cols]
-                        part[...] = _blend(part, share, g, prev, self._grey)
-                        prev[...] = np.minimum(prev + share, 1.0)
+                prev = covered[y0:y1, x0:x1]
+                roi[...] = blend(roi, share, g, prev, self._grey)
+                np.minimum(prev + share, 1.0, out=prev)
             return (x0, y0, x1, y1)
         cached = self._bands.get(shape_id)
         if cached is not None and cached[0] == grey and cached[1].shape == uv.shape and np.abs(cached[1] - uv).max() <= REUSE_TOLERANCE_PX:
@@ -267,8 +254,8 @@ class Renderer:
             return (x0, y0, x1, y1)
         pts = np.rint(uv * _SCALE).astype(np.int32)
         labels = self._labels
-        smooth = _is_smooth(uv)
-        star = _star_angles(uv) if smooth else None
+        smooth = is_smooth(uv)
+        star = star_angles(uv) if uv.shape[0] >= 12 else None
         if star is not None:
             # A star-shaped outline: one call marks the band, and each band pixel's segment
             # follows from its angle about the centroid.
@@ -291,7 +278,12 @@ class Renderer:
             seg = labels[by, bx].astype(np.int64) - 1
         labels[by, bx] = 0
         centres = np.stack([bx, by], axis=1).astype(float)
-        sd = _smooth_signed_distance(centres, seg, uv) if smooth else _band_signed_distance(centres, seg, uv)
+        if smooth:
+            sd = smooth_signed_distance(centres, seg, uv)
+        else:
+            # A band pixel's angular segment lies within a few px of its nearest (where a flat
+            # meets the arc, about the band's width along the outline): search that far.
+            sd = band_signed_distance(centres, seg, uv, 3.0 if star is None else STAR_SPAN_PX)
         cover = np.clip(0.5 - sd, 0.0, 1.0).astype(np.float32)
         self._fill(img, pts, bx, by, cover, grey, covered)
         self._bands[shape_id] = (grey, uv.copy(), pts, bx, by, cover)
@@ -306,77 +298,6 @@ class Renderer:
             img[by, bx] = under + cover * (g - under)
             return
         prev = covered[by, bx]
-        img[by, bx] = _blend(under, cover, g, prev, self._grey)
+        img[by, bx] = blend(under, cover, g, prev, self._grey)
         cv2.fillPoly(covered, [pts], 1.0, cv2.LINE_8, _SHIFT)
         covered[by, bx] = np.minimum(prev + cover, 1.0)
-
-
-def _blend(under: np.ndarray, share: np.ndarray, grey: np.float32, prev: np.ndarray, background: float) -> np.ndarray:
-    """A shape covering ``share`` of pixels that hold ``under``, of which earlier shapes cover ``prev``.
-
-    Where an earlier edge shares the pixel and the two fit in it, they abut: the new shape
-    takes the pixel's background, as a camera sees two bodies side by side. Elsewhere it lies
-    over what is there (an interior it overlaps)."""
-    over = under + share * (grey - under)
-    abut = (prev > 0.0) & (prev < 1.0) & (prev + share <= 1.0 + 1e-6)
-    if abut.any():
-        over = np.where(abut, under + share * (grey - np.float32(background)), over)
-    return over
-
-
-_SMOOTH_TURN = math.radians(8.0)
-
-
-def _is_smooth(poly: np.ndarray) -> bool:
-    """A convex-ish outline turning by less than 8 degrees at every vertex (the object's)."""
-    if poly.shape[0] < 12:
-        return False
-    e = np.roll(poly, -1, axis=0) - poly
-    a = np.arctan2(e[:, 1], e[:, 0])
-    turn = np.abs((np.diff(np.concatenate([a, a[:1]])) + np.pi) % (2 * np.pi) - np.pi)
-    return bool(turn.max() < _SMOOTH_TURN)
-
-
-def _star_angles(poly: np.ndarray):
-    """(centroid, angle of vertex 0, direction, vertex angles from vertex 0) when the outline is
-    star-shaped about its vertex centroid, its vertices in angular order; else None."""
-    c = poly.mean(axis=0)
-    a = np.arctan2(poly[:, 1] - c[1], poly[:, 0] - c[0])
-    for direction in (1.0, -1.0):
-        rel = np.mod(direction * (a - a[0]), 2 * np.pi)
-        if np.all(np.diff(rel) > 0):
-            return c, a[0], direction, rel
-    return None
-
-
-def _smooth_signed_distance(px: np.ndarray, seg: np.ndarray, poly: np.ndarray) -> np.ndarray:
-    """Signed distance (< 0 inside) as the largest distance to the lines of each point's
-    segment and its two neighbours: the signed distance of a convex outline, exact along
-    its edges and around its vertices, for an outline that turns a few degrees per vertex."""
-    nxt = np.roll(poly, -1, axis=0)
-    ex, ey = nxt[:, 0] - poly[:, 0], nxt[:, 1] - poly[:, 1]
-    length = np.maximum(np.hypot(ex, ey), 1e-12)
-    area2 = float(np.dot(poly[:, 0], nxt[:, 1]) - np.dot(nxt[:, 0], poly[:, 1]))
-    orient = 1.0 if area2 > 0 else -1.0
-    nx, ny = orient * ey / length, -orient * ex / length  # outward normals
-    c = nx * poly[:, 0] + ny * poly[:, 1]
-    e = poly.shape[0]
-    out = None
-    for k in (-1, 0, 1):
-        j = (seg + k) % e
-        d = nx[j] * px[:, 0] + ny[j] * px[:, 1] - c[j]
-        out = d if out is None else np.maximum(out, d)
-    return out
-
-
-def _is_pixel_aligned_box(uv: np.ndarray) -> bool:
-    if uv.shape[0] != 4:
-        return False
-    # In plain Python: numpy's overhead on four points was a tenth of a frame's rendering.
-    pts = uv.tolist()
-    return all(abs(b[0] - a[0]) < 1e-9 or abs(b[1] - a[1]) < 1e-9 for a, b in zip(pts, pts[1:] + pts[:1]))
-
-
-def _interval_cover(centres: np.ndarray, lo: float, hi: float) -> np.ndarray:
-    """Length of [lo, hi] inside each pixel [c - 0.5, c + 0.5], px."""
-    return np.clip(np.minimum(centres + 0.5, hi) - np.maximum(centres - 0.5, lo), 0.0, 1.0)

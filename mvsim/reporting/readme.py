@@ -214,6 +214,16 @@ def robustness(report: Path, _: Path) -> str | None:
     return markdown(["camera, actuators", *names.values()], rows)
 
 
+def robustness_effects(report: Path, _: Path) -> str | None:
+    """Each factor's main effect in the robustness study, from its design (robustness_effects.csv)."""
+    eff = _csv(report, "robustness_effects")
+    if eff is None or eff.empty:
+        return None
+    return markdown(["factor (from -> to)", "completed", "within bounds", "VBFM error (max)", "force SSE (max)"],
+                    [[f"{r['factor']} ({r['from']} -> {r['to']})", f"{r['effect on completed %']:+.0f} points", f"{r['effect on within bounds %']:+.0f} points",
+                      f"{r['effect on VBFM error uN (max)']:+.2f} uN", f"{r['effect on force SSE % (max)']:+.2f} %"] for _, r in eff.iterrows()])
+
+
 def rankings(report: Path, _: Path) -> str | None:
     """The controller rankings on the ideal and the realistic plant (experiment=realistic_controllers)."""
     g, f = _csv(report, "ranking_gripper"), _csv(report, "ranking_force")
@@ -243,10 +253,81 @@ def process(_: Path, benchmarks: Path) -> str | None:
     return markdown([f"`mvsim {' '.join(data['overrides'])}`".replace(" `", "`") + f", process CPU, median of {data['repeat']}", "cache cold", "cache warm"], rows)
 
 
+def env(_: Path, benchmarks: Path) -> str | None:
+    """benchmarks/env.py --json: mvsim/Grasp-v0's steps per second of CPU, and the baseline's and a random policy's return."""
+    d = _json(benchmarks, "env")
+    if d is None:
+        return None
+    rows = [[f"`observation=\"{o}\"`" + (" (1000x1000 px)" if o == "image" else ""), f"{d[f'{o}_steps_per_cpu_s']:.0f}", f"{d[f'{o}_reset_cpu_s']:.2f} s"]
+            for o in ("features", "image")]
+    out = markdown(["observation", "steps per s of CPU", "reset (positioning and zoom)"], rows)
+    pol = [[name, f"{d[f'{k}_return']:.1f}", str(d[f"{k}_steps"]), d[f"{k}_end"]] for k, name in (("paper", "the paper's stages (`PaperPolicy`)"), ("random", "uniform random actions"))]
+    return out + "\n\n" + markdown(["policy (seed 0)", "return", "steps", "ended"], pol)
+
+
+def tuned_gains(report: Path, _: Path) -> str | None:
+    """reproduce's tuned_gains studies (tuned_gains.csv): the presets' cost and the tuned one, per plant and rate."""
+    df = _csv(report, "tuned_gains")
+    if df is None or df.empty:
+        return None
+    rows = [[r["plant"], f"{r['sample_hz']:g}", f"{r['preset cost']:.3f}", f"{r['tuned cost']:.3f}", f"{r['cost change %']:+.0f} %",
+             f"{fmt(r['preset settling s'])} / {fmt(r['tuned settling s'])}", f"{fmt(r['preset overshoot %'], 2)} / {fmt(r['tuned overshoot %'], 2)}",
+             f"{fmt(r['preset SSE %'], 2)} / {fmt(r['tuned SSE %'], 2)}", r["tuned gains"]] for _, r in df.iterrows()]
+    return markdown(["plant", "Hz", "preset cost", "tuned cost", "change", "settling s (preset / tuned)", "overshoot %", "SSE %", "tuned gains"], rows)
+
+
+def speed_targets(report: Path, benchmarks: Path) -> str | None:
+    """Issue 25's targets against what the benchmarks and the reproduction measured (each row where its source exists)."""
+    rows = []
+
+    def row(target: str, source: str, value: str | None, met: bool | None) -> None:
+        if value is not None:
+            rows.append([target, value, "met" if met else "not met", source])
+
+    ep, mic, turned = _json(benchmarks, "episode"), _json(benchmarks, "episode_microscope"), _json(benchmarks, "episode_turned")
+    if ep:
+        row("default episode >= 25x real time (process CPU)", "benchmarks/episode.py", f"{ep['cpu_real_time_factor_median']:.1f}x", ep["cpu_real_time_factor_median"] >= 25)
+        row("floor ratio <= 1.5 (the floor: the regions the vision reads, the physics the model needs)", "benchmarks/episode.py",
+            f"{ep['floor_ratio']:.2f}", ep["floor_ratio"] <= 1.5)
+    if mic:
+        row("`camera=microscope` >= 12x", "benchmarks/episode.py camera=microscope", f"{mic['cpu_real_time_factor_median']:.1f}x", mic["cpu_real_time_factor_median"] >= 12)
+    if ep and turned:
+        ratio = ep["cpu_real_time_factor_median"] / turned["cpu_real_time_factor_median"]
+        row("`gripper.angle=0.1` within 1.3x of a straight gripper", "benchmarks/episode.py gripper.angle=0.1", f"{ratio:.2f}x slower", ratio <= 1.3)
+    pr = _json(benchmarks, "process")
+    if pr:
+        row("one default `mvsim` process <= 1.5 s of CPU beyond its episode (cache warm)", "benchmarks/process.py", f"{pr['warm']['beyond_episode']:.2f} s", pr["warm"]["beyond_episode"] <= 1.5)
+    path = report / "reproduce.json"
+    if path.exists():
+        r = json.loads(path.read_text())
+        row("`mvsim-reproduce` <= 3 min wall on 2 cores", "mvsim-reproduce", f"{r['wall_s'] / 60:.1f} min ({r['runs']} runs)", r["wall_s"] <= 180)
+        if "paper_wall_s" in r:
+            row("the paper's own experiments <= 45 s", "mvsim-reproduce", f"{r['paper_wall_s']:.0f} s ({r['paper_runs']} runs)", r["paper_wall_s"] <= 45)
+        row("the report <= 10 s", "mvsim-reproduce", f"{r['report_wall_s']:.0f} s", r["report_wall_s"] <= 10)
+    t = _json(benchmarks, "tests")
+    if t:
+        row("`.ci/run` <= 12 min (its test command)", "benchmarks/tests_time.py", f"{t['wall_s'] / 60:.1f} min ({t.get('passed', 0)} tests)", t["wall_s"] <= 720)
+    ap = _json(benchmarks, "app_preview")
+    if ap:
+        row("app preview p50 <= 150 ms, p95 <= 300 ms", "benchmarks/app_preview.py", f"{ap['image_ms_median']:.0f} / {ap['image_ms_p95']:.0f} ms",
+            ap["image_ms_median"] <= 150 and ap["image_ms_p95"] <= 300)
+    al = _json(benchmarks, "app_live")
+    if al:
+        d, lv = al["drag"], al["live"]
+        row("a dragged slider: the latest value wins, no backlog (the last view within 300 ms of the release)", "benchmarks/app_live.py",
+            f"{d['moves']} moves -> {d['renders']} views, the last {d['last_render_after_release_ms']:.0f} ms after the release",
+            d["renders"] <= d["moves"] and d["last_render_after_release_ms"] is not None and d["last_render_after_release_ms"] <= 300)
+        row("the live frame >= 5 frames/s", "benchmarks/app_live.py", f"{lv['frames_per_s']:.1f} frames/s", lv["frames_per_s"] >= 5)
+    la = _json(benchmarks, "launchers")
+    if la:
+        row("joblib, 2 workers >= 1.8x the basic launcher (16 runs)", "benchmarks/launchers.py --runs 16", f"{la['speedup']:.2f}x ({la['runs']} runs)", la["speedup"] >= 1.8)
+    return markdown(["target (issue 25)", "measured", "", "by"], rows) if rows else None
+
+
 BLOCKS: dict[str, Callable[[Path, Path], str | None]] = {
     "reproduce": reproduce, "by-rate": by_rate, "gripper-saturation": gripper_saturation, "paper-tables": paper_tables, "calibration": calibration, "materials": materials,
-    "convergence": convergence, "physics": physics, "episode": episode, "robustness": robustness, "rankings": rankings,
-    "process": process,
+    "convergence": convergence, "physics": physics, "episode": episode, "robustness": robustness, "robustness_effects": robustness_effects, "rankings": rankings,
+    "process": process, "env": env, "tuned_gains": tuned_gains, "speed-targets": speed_targets,
 }
 
 

@@ -26,7 +26,7 @@ from typing import Any
 
 import pandas as pd
 
-from mvsim.reporting import catalog, comparison, materials, paper, robustness
+from mvsim.reporting import catalog, comparison, materials, paper, robustness, tuning
 from mvsim.reporting import figures as F
 from mvsim.reporting.catalog import Run
 from mvsim.reporting.document import Document, Figure, Heading, Table, Text, table_from_frame
@@ -127,6 +127,9 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
     write_csv(rob, out / "robustness.csv")
     factors = robustness.factor_summary(rob)
     write_csv(factors, out / "robustness_factors.csv")
+    effects = robustness.effects(rob)
+    write_csv(effects, out / "robustness_effects.csv")
+    design = robustness.design(rob)
     mats = materials.materials_table(runs)
     write_csv(mats, out / "materials.csv")
     rank1, rank4 = robustness.rankings(runs)
@@ -146,7 +149,11 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
         ("Fig. 9: stability of the length measurements", "Standard deviation and range over the repeats of one scene. The paper: the original threshold method "
          "unstable, the new one stable.", rel(stab), "stability.csv", 1),
         ("Robustness: success rate per factor level", "Runs of the robustness study (conf/experiment/robustness.yaml) at each level, over all other factors and "
-         "seeds. Within bounds: completed and every bound of mvsim/thresholds/paper.yaml met.", factors, "robustness_factors.csv", 2),
+         f"seeds. Within bounds: completed and every bound of mvsim/thresholds/paper.yaml met. Design: {design}.", factors, "robustness_factors.csv", 2),
+        ("Robustness: each factor's effect", f"The change in each mean from a factor's first level to its last (camera ideal to microscope, actuator ideal "
+         f"to piezo, blur and noise 0 to the larger, angle -0.2 to 0.2 rad, start paper to below), over the study's conditions. Design: {design}: "
+         "each level of a factor meets every other factor's levels equally often, so each difference estimates that factor's main effect.",
+         effects, "robustness_effects.csv", 1),
         ("Robustness: every condition", "One row per condition over its seeds; metrics are the worst over the seeds. Camera realistic = conf/camera/microscope.yaml, "
          "actuator piezo = conf/actuator/piezo.yaml; blur and noise on top of the camera's own; start in mm.", rob, "robustness.csv", 6),
         ("Table 1 comparison on the ideal and the realistic plant", "Gripper controllers at 30 Hz (conf/experiment/realistic_controllers.yaml), ranked by the "
@@ -178,6 +185,7 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
                         f"the ideal camera with {r.metrics['stability'].get('noise_std')} grey levels of Gaussian noise"
                     doc.add(Figure(f"The paper's Fig. 9 under {cam}: {r.metrics['stability']['repeats']} length measurements of one scene by the original "
                                    "threshold method and the new one.", F.stability(r.metrics["stability"])))
+    tuning_section(doc, roots, out)
     if show is not None and show_df is not None:
         showcase_figures(doc, show, show_df, roots)
 
@@ -201,6 +209,24 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
     F.close_all()
     return {"runs": len(runs), "failed": len(fails), "pages": pages, "figures": len(doc.figures),
             "tables": {t.name: len(t.rows) for t in comparisons}}
+
+
+def tuning_section(doc: Document, roots: list[Path], out: Path) -> None:
+    """The mvsim-tune studies below ``roots``: tuned gains against the presets, and one study's figures per plant."""
+    found = tuning.summaries(roots)
+    if not found:
+        return
+    df = tuning.table(found)
+    df["study"] = [catalog.relative_path(Path(p), roots) for p in df["study"]]
+    write_csv(df, out / "tuned_gains.csv")
+    doc.add(Heading("Tuned gains (mvsim-tune)"))
+    doc.add(table_from_frame("Tuned force-controller gains against the paper's presets", df, csv="tuned_gains.csv", keys=3,
+                             note="Each study (mvsim-tune, Optuna's TPE over a decade about each preset gain, log-uniform) on one scenario: the presets' "
+                                  "cost and the best trial's (mvsim.tuning.objective: settling / 1.5 s + SSE / 1.2 % + VBFM error / 4 uN + overshoot / 10 %, "
+                                  "+10 per paper bound broken), and the true force's metrics of both runs. A negative change: tuning beat the presets."))
+    for s in tuning.shown(found):
+        for caption, fig in tuning.figures(s):
+            doc.add(Figure(caption, fig))
 
 
 def summary(comparisons: list[comparison.Comparison], runs: list[Run]) -> pd.DataFrame:

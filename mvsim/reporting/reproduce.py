@@ -15,7 +15,6 @@ workers; so does killing this process (the sweep watches it).
 
 from __future__ import annotations
 
-import itertools
 import os
 import signal
 import subprocess
@@ -31,25 +30,74 @@ from mvsim.data.runio import write_json_atomic
 from mvsim.data.runs import PLAN
 from mvsim.schema.cmdline import EXIT_FAILED, Parser, os_error
 
-EXPERIMENTS = ["gripper_position", "camera_control", "camera_original", "jaw_position", "force_control", "calibration", "stability", "showcase", "original_generation", "stability_microscope", "materials", "realistic_controllers", "robustness"]
+EXPERIMENTS = ["gripper_position", "camera_control", "camera_original", "jaw_position", "force_control", "calibration", "stability", "showcase", "original_generation", "stability_microscope", "materials", "realistic_controllers", "robustness", "tuned_gains"]
 STOP_WAIT = 10.0  # s a sweep gets to stop after SIGTERM before it is killed
-STUDIES = ("materials", "realistic_controllers", "robustness")  # beyond the paper's own experiments
+STUDIES = ("materials", "realistic_controllers", "robustness", "tuned_gains")  # beyond the paper's own experiments
+# tuned_gains (issue 26): mvsim-tune of the paper's force controller (positional PID) at each sample rate on
+# the ideal and the realistic plant, each study TUNING_TRIALS trials and one run of the presets.
+TUNING_RATES = (10, 20, 30, 40)
+TUNING_TRIALS = 6
+TUNING_SCENARIO = ("stop_after=hold", "hold.duration=1.0", "record.images=none")
+
+
+def tuning_studies() -> dict[str, list[str]]:
+    """tuned_gains' studies: name -> the scenario's overrides."""
+    return {f"{plant}_{hz}hz": [*TUNING_SCENARIO, f"sample_hz={hz}", *(["+plant=realistic"] if plant == "realistic" else [])]
+            for plant in ("ideal", "realistic") for hz in TUNING_RATES}
 
 
 def experiment_size(name: str) -> int:
-    """Number of runs an experiment's sweep expands to."""
+    """Number of runs an experiment's sweep expands to (its design's, :mod:`mvsim.runner.design`)."""
+    if name == "tuned_gains":
+        return len(tuning_studies()) * (TUNING_TRIALS + 1)
     from importlib.resources import files
+
+    from mvsim.runner.design import design_points, swept_values
 
     cfg = OmegaConf.load(str(files("mvsim.conf") / "experiment" / f"{name}.yaml"))
     params = OmegaConf.select(cfg, "hydra.sweeper.params") or {}
-    return max(1, len(list(itertools.product(*[str(v).split(",") for v in params.values()]))))
+    fraction = list(OmegaConf.select(cfg, "hydra.sweeper.fraction") or [])
+    return max(1, len(design_points(swept_values(params), fraction)))
 
 
 def finished(sweep_dir: Path) -> int:
-    """Runs of a sweep that have ended, one way or another (their status.json is final)."""
+    """Runs of a sweep (or of tuned_gains' studies) that have ended, one way or another (their status.json is final)."""
     from mvsim.data.rundir import read_status
 
-    return sum(1 for p in sweep_dir.glob("*/") if (read_status(p) or {}).get("status") not in (None, "running"))
+    dirs = [*sweep_dir.glob("*/"), *sweep_dir.glob("*/trials/*/"), *sweep_dir.glob("*/preset/")]
+    return sum(1 for p in dirs if (read_status(p) or {}).get("status") not in (None, "running"))
+
+
+def run_tuning(sweep_dir: Path, jobs: int, fresh: bool, done_before: int, progress: "_Progress") -> int:
+    """tuned_gains: one mvsim-tune study per plant and rate (a rerun resumes each; --fresh starts them again)."""
+    import shutil
+
+    tune = Path(sys.executable).with_name("mvsim-tune")
+    sweep_dir.mkdir(parents=True, exist_ok=True)
+    # What a sweep leaves for the report's plan check (mvsim.data.runs): this step has started; its runs are the studies' trials.
+    write_json_atomic(sweep_dir / "manifest.json", {"sweep_dir": str(sweep_dir), "studies": list(tuning_studies()), "jobs": None})
+    rc = 0
+    for name, scenario in tuning_studies().items():
+        out = sweep_dir / name
+        if fresh and out.exists():
+            shutil.rmtree(out)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        cmd = [str(tune), "--trials", str(TUNING_TRIALS), "--jobs", str(jobs), "--out", str(out), "--study", name, *scenario]
+        with (sweep_dir.parent / f"tuned_gains_{name}.log").open("w") as log:
+            proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env={**os.environ, "MVSIM_PARENT_PID": str(os.getpid())})
+            last = None
+            try:
+                while proc.poll() is None:
+                    done = done_before + finished(sweep_dir)
+                    if done != last:
+                        progress.show(done, "tuned_gains")
+                        last = done
+                    time.sleep(0.5)
+            except interrupt.Interrupted:
+                _stop(proc)
+                raise
+        rc = rc or proc.returncode
+    return rc
 
 
 class _Progress:
@@ -150,11 +198,17 @@ def _reproduce(args) -> int:
     done = 0
     failed = []
     progress = _Progress(total, t0)
+    walls: dict[str, float] = {}
     try:
         for name in names:
+            t_step = time.perf_counter()
             sweep = runs_dir / name
-            rc = run_experiment(name, sweep, args.jobs, args.fresh, done, progress)
+            if name == "tuned_gains":
+                rc = run_tuning(sweep, args.jobs, args.fresh, done, progress)
+            else:
+                rc = run_experiment(name, sweep, args.jobs, args.fresh, done, progress)
             done += finished(sweep)
+            walls[name] = time.perf_counter() - t_step
             if rc != 0:
                 failed.append(name)
                 print(f"  {name}: mvsim exited {rc}; see {runs_dir / (name + '.log')}", flush=True)
@@ -172,6 +226,7 @@ def _reproduce(args) -> int:
         "cpu_s": children.user + children.system + children.children_user + children.children_system,
         "pages": summary.get("pages"), "figures": summary.get("figures"),
         "paper_runs": sum(sizes[n] for n in names if n not in STUDIES),
+        "experiment_wall_s": walls, "paper_wall_s": sum(w for n, w in walls.items() if n not in STUDIES),
     })
     size = sum(p.stat().st_size for p in args.out.rglob("*") if p.is_file())
     print(f"report: {args.out / 'index.html'} and {args.out / 'report.pdf'} ({summary['runs']} runs, {summary['failed']} failed or incomplete)")

@@ -104,6 +104,49 @@ def factor_summary(table: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def design(table: pd.DataFrame) -> str:
+    """The design the study's conditions form, found in the runs: the full factorial of its factors'
+    levels, or a half fraction whose two-level factors' codes multiply to one sign (I = ABC...)."""
+    if table.empty:
+        return "no runs"
+    levels = {f: sorted(table[f].dropna().unique(), key=str) for f in FACTORS}
+    full = int(np.prod([max(len(v), 1) for v in levels.values()]))
+    conditions = len(table.drop_duplicates(subset=FACTORS))
+    if conditions == full:
+        return f"full factorial: {conditions} conditions of {len(levels)} factors"
+    two = [f for f in FACTORS if len(levels[f]) == 2]
+    codes = np.prod([np.where(table[f] == levels[f][1], 1, -1) for f in two], axis=0) if two else np.ones(len(table))
+    if two and conditions * 2 == full and len(set(codes.tolist())) == 1:
+        letters = "·".join(chr(65 + i) for i in range(len(two)))
+        resolution = {3: "III", 4: "IV", 5: "V", 6: "VI"}.get(len(two), str(len(two)))
+        return (f"2^({len(two)}-1) half fraction of {', '.join(two)} (I = {'' if codes[0] > 0 else '-'}{letters}, resolution {resolution}), "
+                f"crossed with {', '.join(f for f in FACTORS if f not in two) or 'nothing'}: {conditions} of the full factorial's {full} conditions")
+    return f"{conditions} of the full factorial's {full} conditions (not a regular fraction)"
+
+
+def effects(table: pd.DataFrame) -> pd.DataFrame:
+    """Each factor's main effect: the change in the mean rate (and worst metrics) from its first level
+    to its last, over the study's conditions weighted by runs. In a full factorial or a regular
+    fraction of resolution >= III each level meets every other factor's levels equally often, so the
+    difference of the level means estimates the factor's own effect."""
+    if table.empty:
+        return table
+    columns = ["completed %", "within bounds %", "VBFM error uN (max)", "force SSE % (max)", "gp settling s (max)"]
+    rows = []
+    for f in FACTORS:
+        means = {}
+        for level, part in table.groupby(f, sort=True):
+            w = part["runs"].to_numpy(float)
+            means[level] = {c: float(np.nansum(pd.to_numeric(part[c], errors="coerce").to_numpy(float) * w) / w.sum()) for c in columns}
+        order = sorted(means, key=str)
+        if len(order) < 2:
+            continue
+        lo, hi = means[order[0]], means[order[-1]]
+        rows.append({"factor": f, "from": order[0], "to": order[-1], "levels": len(order),
+                     **{f"effect on {c}": hi[c] - lo[c] for c in columns}})
+    return pd.DataFrame(rows)
+
+
 def rankings(runs: list) -> tuple[pd.DataFrame, pd.DataFrame]:
     """The Table 1 (gripper) and Table 4 (force) controller comparisons on both plants, ranked.
 

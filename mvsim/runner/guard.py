@@ -29,6 +29,7 @@ ALLOWED_TARGETS = frozenset({
     "hydra_plugins.hydra_submitit_launcher.submitit_launcher.SlurmLauncher",
     "hydra_plugins.mvsim_launchers.LocalLauncher",
     "hydra_plugins.mvsim_launchers.SlurmLauncher",
+    "hydra_plugins.mvsim_launchers.DesignSweeper",
 })
 LOGGING_CLASS_PREFIXES = ("logging.", "colorlog.", "mvsim.")
 ALLOWED_ENV = frozenset({"OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS", "NUMEXPR_NUM_THREADS", "VECLIB_MAXIMUM_THREADS"})
@@ -181,7 +182,8 @@ def check_command(argv: list[str]) -> None:
         # The sweeper's own parameters (experiment files set them) and the command line's sweeps:
         # every option of a config group that a job will compose.
         params = OmegaConf.select(cfg, "hydra.sweeper.params") or {}
-        _check_sweep_size(params, sweeps, int(OmegaConf.select(cfg, "max_jobs") or 0))
+        fraction = list(OmegaConf.select(cfg, "hydra.sweeper.fraction") or [])
+        _check_sweep_size(params, sweeps, int(OmegaConf.select(cfg, "max_jobs") or 0), fraction)
         choices = [(k, [v.strip() for v in str(vals).split(",")]) for k, vals in params.items()]
         choices += [(o.get_key_element().lstrip("+~"), list(o.sweep_string_iterator())) for o in sweeps]
         for key, values in choices:
@@ -204,14 +206,20 @@ def sweep_length(override) -> int:
     return sum(1 for _ in override.sweep_string_iterator())
 
 
-def _check_sweep_size(params: dict, sweeps: list, limit: int) -> None:
-    """The jobs a multirun expands to (the experiment's sweep, the command line's replacing its keys) within ``max_jobs``."""
-    sizes = {str(k): len(str(v).split(",")) for k, v in params.items()}
+def _check_sweep_size(params: dict, sweeps: list, limit: int, fraction: list[str] = ()) -> None:
+    """The jobs a multirun expands to (the experiment's sweep, the command line's replacing its keys,
+    halved by a designed sweep's ``fraction``, :mod:`mvsim.runner.design`) within ``max_jobs``."""
+    sizes = {str(k).lstrip("+~"): len(str(v).split(",")) for k, v in params.items()}
     for o in sweeps:
         sizes[o.get_key_element().lstrip("+~")] = sweep_length(o)
+    for key in fraction:
+        if sizes.get(key.lstrip("+~")) != 2:
+            raise ConfigError("hydra.sweeper.fraction", f"{key} must be swept over exactly two values (it is swept over {sizes.get(key, 0)})")
     jobs = 1
     for n in sizes.values():
         jobs *= max(n, 1)
+    if fraction:
+        jobs //= 2
     if limit and jobs > limit:
         raise ConfigError("max_jobs", f"the sweep expands to {jobs:g} jobs, more than max_jobs={limit} (set max_jobs=N to allow more)")
 

@@ -43,6 +43,7 @@ from hydra_plugins.hydra_submitit_launcher.submitit_launcher import BaseSubmitit
 from omegaconf import OmegaConf
 
 from mvsim.runner.collect import _last_line, collect, map_array, run_dirs
+from mvsim.runner.design import DesignSweeperConf
 
 log = logging.getLogger(__name__)
 
@@ -96,7 +97,9 @@ def register_configs() -> None:
     module = importlib.import_module(PLUGIN_MODULE)
     plugins.register(module.LocalLauncher)
     plugins.register(module.SlurmLauncher)
+    plugins.register(module.DesignSweeper)
     cs = ConfigStore.instance()
+    cs.store(group="hydra/sweeper", name="design", node=DesignSweeperConf, provider="mvsim")
     cs.store(group="hydra/launcher", name="submitit_local", node=LocalConf, provider="mvsim")
     cs.store(group="hydra/launcher", name="submitit_slurm", node=SlurmConf, provider="mvsim")
 

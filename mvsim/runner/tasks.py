@@ -149,28 +149,42 @@ def run_calibration(cfg: Config, out_dir: Path, progress: Progress) -> dict:
 
 
 # -- the episode ---------------------------------------------------------------------------------
-def episode_calibration(cfg: Config, out_dir: Path, progress: Progress | None = None) -> vbfm.Calibration:
+def calibration_for(cfg: Config, progress: Progress | None = None) -> vbfm.Calibration:
+    """The VBFM line an episode of ``cfg`` measures force with (``vbfm.calibration``): the paper's,
+    a calibration.json's, or (``auto``) a squeeze of a fresh plant, reused from the cache by its inputs."""
+    cal, _, _ = _calibration(cfg, progress)
+    return cal
+
+
+def _calibration(cfg: Config, progress: Progress | None) -> tuple[vbfm.Calibration, str | None, bool]:
+    """The calibration, its cache entry's name (None: not ``auto``) and whether it was reused."""
     spec = cfg.vbfm.calibration
     if spec == "paper":
-        return vbfm.PAPER
-    if spec == "auto":
-        inputs = calibration_inputs(cfg)
-        stored, name = cache.get("calibration", inputs)
-        if stored is not None:
-            log.info(f"calibration reused from the cache ({name}): the same plant, camera, vision and seed were calibrated before")
-            cal = vbfm.Calibration(**stored)
-        else:
-            log.info("calibrating first (vbfm.calibration=auto): a squeeze of a fresh plant fits the line of Eq. 6")
-            if progress is None:
-                cal, _, _ = calibrate(cfg, auto=True)
-            else:
-                with progress.within("calibration"):
-                    cal, _, _ = calibrate(cfg, auto=True, progress=progress)
-            cache.put("calibration", inputs, cal.summary())
-        cache.note(out_dir, "calibration", name, stored is not None)
+        return vbfm.PAPER, None, False
+    if spec != "auto":
+        return vbfm.load(Path(spec)), None, False
+    inputs = calibration_inputs(cfg)
+    stored, name = cache.get("calibration", inputs)
+    if stored is not None:
+        log.info(f"calibration reused from the cache ({name}): the same plant, camera, vision and seed were calibrated before")
+        return vbfm.Calibration(**stored), name, True
+    log.info("calibrating first (vbfm.calibration=auto): a squeeze of a fresh plant fits the line of Eq. 6")
+    if progress is None:
+        cal, _, _ = calibrate(cfg, auto=True)
+    else:
+        with progress.within("calibration"):
+            cal, _, _ = calibrate(cfg, auto=True, progress=progress)
+    cache.put("calibration", inputs, cal.summary())
+    return cal, name, False
+
+
+def episode_calibration(cfg: Config, out_dir: Path, progress: Progress | None = None) -> vbfm.Calibration:
+    """:func:`calibration_for`, noted in the run directory (calibration.json, and whether the cache gave it)."""
+    cal, name, reused = _calibration(cfg, progress)
+    if name is not None:
+        cache.note(out_dir, "calibration", name, reused)
         write_json_atomic(out_dir / "calibration.json", cal.summary())
-        return cal
-    return vbfm.load(Path(spec))
+    return cal
 
 
 def calibration_inputs(cfg: Config) -> str:

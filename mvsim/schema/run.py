@@ -50,6 +50,7 @@ class VisionConfig:
     filter_size: int = 3  # px, median filter aperture (1 = none)
     decimation: int = 4  # coarse search on every n-th pixel before refining at full resolution
     contact_clearance_px: float = 0.25  # px of background left between a jaw face and the object below which they touch
+    axis_frames: int = 5  # a camera's first frames the gripper axis is fitted on, then held until the stage turns (0 = every frame)
 
 
 @dataclass

@@ -74,12 +74,25 @@ def axis_angle(frame: np.ndarray, p: VisionConfig) -> float:
 
 class HeldAxis:
     """The gripper's rotation is held between frames: its angle is the mean of the angles measured
-    in every frame of one camera (a new zoom starts afresh: its pixels measure it better)."""
+    in a camera's first ``p.axis_frames`` frames (all of them when 0), then held until the stage is
+    commanded to turn (:meth:`forget`) or the camera changes (a new zoom: its pixels measure it better).
+
+    The gripper does not turn unless commanded, so fitting every frame only repeats the work: the
+    held mean differs from an every-frame mean by the fits' scatter over the frames not fitted."""
 
     def __init__(self, p: VisionConfig) -> None:
         self.p = p
         self.camera: Camera | None = None  # the camera the angles below were measured with
-        self.angles: list[float] = []  # the gripper axis' angle in each of its frames, rad
+        self.angles: list[float] = []  # the gripper axis' angle in each fitted frame, rad
+
+    def forget(self) -> None:
+        """The stage was commanded to turn: fit the axis afresh from the next frame."""
+        self.camera, self.angles = None, []
+
+    def _angle(self, frame: np.ndarray) -> float:
+        if self.p.axis_frames == 0 or len(self.angles) < self.p.axis_frames:
+            self.angles.append(axis_angle(frame, self.p))
+        return float(np.mean(self.angles))
 
     def view(self, frame: np.ndarray, camera: Camera) -> View:
         """The frame turned about the image centre so that the gripper axis runs along u.
@@ -89,8 +102,7 @@ class HeldAxis:
         """
         if camera != self.camera:
             self.camera, self.angles = camera, []
-        self.angles.append(axis_angle(frame, self.p))
-        angle = float(np.mean(self.angles))
+        angle = self._angle(frame)
         if abs(angle) < _MIN_TURN:
             return View(frame, angle)
         h, w = frame.shape

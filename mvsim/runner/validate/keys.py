@@ -13,6 +13,7 @@ from mvsim.runner.validate.limits import (
     MAX_ADHESION_RANGE,
     MAX_ANGULAR_VELOCITY,
     MAX_BLUR_SIGMA,
+    MAX_AXIS_FRAMES,
     MAX_CONTACT_CLEARANCE_PX,
     MAX_CREEP_ELEMENTS,
     MAX_CREEP_FACTOR,
@@ -266,6 +267,8 @@ def _scene_vision_keys(cfg: Config) -> None:
     if not 1 <= v.decimation <= MAX_DECIMATION:
         raise ConfigError("vision.decimation", f"must be >= 1 and <= {MAX_DECIMATION} (got {v.decimation})")
     _non_negative("vision.contact_clearance_px", v.contact_clearance_px, MAX_CONTACT_CLEARANCE_PX, "px")
+    if not 0 <= v.axis_frames <= MAX_AXIS_FRAMES:
+        raise ConfigError("vision.axis_frames", f"must be >= 0 and <= {MAX_AXIS_FRAMES} frames (0 = fit on every frame) (got {v.axis_frames})")
 
 
 def _stage_keys(cfg: Config) -> None:

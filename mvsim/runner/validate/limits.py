@@ -42,6 +42,7 @@ MAX_SHIFT_PX = 1000.0
 MAX_FILTER_SIZE = 31  # px, median filter aperture
 MAX_DECIMATION = 16
 MAX_CONTACT_CLEARANCE_PX = 5.0  # px of background left between a jaw face and the object
+MAX_AXIS_FRAMES = 1000  # frames of a camera the gripper axis is fitted on before it is held
 MAX_OUTLINE_VERTICES = 16384
 MAX_STIFFNESS = 1e4  # N/m
 MIN_DENSITY, MAX_DENSITY = 1.0, 3e4  # kg/m^3: a foam to the densest metals
