@@ -78,6 +78,8 @@ def figures(s: dict) -> list[tuple[str, object]]:
         out.append((f"The gains' importances for the cost ({where}; PED-ANOVA).", ovm.plot_param_importances(study, evaluator=importance).figure))
         axes = ovm.plot_contour(study, params=ranked[:2])
         out.append((f"The cost over the two most important gains, {ranked[0]} and {ranked[1]} ({where}).", axes.figure))
+    for _, fig in out:
+        fig.tight_layout()  # Optuna's axes labels (the gains' full keys) otherwise run off the figure
     return out
 
 
