@@ -1,6 +1,7 @@
 """Designed sweeps (hydra/sweeper=design): the half fraction, its balance, a real multirun, the report's reading of it."""
 
 import itertools
+import json
 
 import numpy as np
 import pandas as pd
@@ -56,6 +57,10 @@ def test_a_designed_multirun_runs_exactly_the_design(tmp_path):
         overrides = dict(o.split("=", 1) for o in yaml.safe_load((d / ".hydra" / "overrides.yaml").read_text()))
         ran.add((overrides["seed"], overrides["camera.noise_std"], overrides["gripper.angle"]))
     assert ran == {("0", "0", "0"), ("0", "0", "0.1"), ("1", "1", "0"), ("1", "1", "0.1")}
+    # The manifest plans exactly these jobs (the app's progress and the report's missing runs read it).
+    manifest = json.loads((sweep / "manifest.json").read_text())
+    assert [j["dir"] for j in manifest["jobs"]] == ["0", "1", "2", "3"]
+    assert {tuple(o.split("=")[1] for o in j["overrides"] if o.split("=")[0] in ("seed", "camera.noise_std", "gripper.angle")) for j in manifest["jobs"]} == ran
 
 
 def test_a_fraction_over_a_three_level_sweep_is_a_one_line_error(tmp_path):

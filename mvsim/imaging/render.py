@@ -25,6 +25,7 @@ _SHIFT = 8  # fractional bits OpenCV uses for vertex coordinates
 # an edge shift of 1e-3 px changes an edge pixel by 0.2 grey levels at most, below one level.
 REUSE_TOLERANCE_PX = 1e-3
 _SCALE = float(1 << _SHIFT)
+SMALL_BOX_PX = 8000  # px: a pixel-aligned box up to this size is blended in one pass, a larger one filled in its core
 _Outline = tuple[str, float, np.ndarray, tuple[float, float]]  # a shape's name, grey level, vertices (px) and heights (m)
 
 
@@ -234,17 +235,32 @@ class Renderer:
             cx = interval_cover(np.arange(x0, x1), uv[:, 0].min(), uv[:, 0].max()).astype(np.float32)
             cy = interval_cover(np.arange(y0, y1), uv[:, 1].min(), uv[:, 1].max()).astype(np.float32)
             roi = img[y0:y1, x0:x1]
-            # One pass over the box (a few thousand pixels): the core's share is 1, so it takes
-            # the grey exactly, and the rim is blended; fewer, larger array operations than
-            # filling the core and blending four rim strips apart.
-            share = np.outer(cy, cx)
+            croi = None if covered is None else covered[y0:y1, x0:x1]
             g = np.float32(grey)
-            if covered is None:
-                roi += share * (g - roi)
+            fx, fy = np.nonzero(cx >= 1.0)[0], np.nonzero(cy >= 1.0)[0]
+            if roi.size > SMALL_BOX_PX and fx.size and fy.size:
+                # A large box (a jaw in the zoomed view): its core is filled, and only the rim of
+                # partly covered rows and columns is blended.
+                a, b, c, d = fy[0], fy[-1] + 1, fx[0], fx[-1] + 1
+                roi[a:b, c:d] = g
+                if croi is not None:
+                    croi[a:b, c:d] = 1.0
+                parts = ((slice(0, a), slice(None)), (slice(b, None), slice(None)), (slice(a, b), slice(0, c)), (slice(a, b), slice(d, None)))
             else:
-                prev = covered[y0:y1, x0:x1]
-                roi[...] = blend(roi, share, g, prev, self._grey)
-                np.minimum(prev + share, 1.0, out=prev)
+                # A small box in one pass: the core's share is 1, so it takes the grey exactly (the
+                # same values as filling it); fewer array operations than a core and four strips.
+                parts = ((slice(None), slice(None)),)
+            for rows, cols in parts:
+                part = roi[rows, cols]
+                if not part.size:
+                    continue
+                share = np.outer(cy[rows], cx[cols])
+                if croi is None:
+                    part += share * (g - part)
+                else:
+                    prev = croi[rows, cols]
+                    part[...] = blend(part, share, g, prev, self._grey)
+                    np.minimum(prev + share, 1.0, out=prev)
             return (x0, y0, x1, y1)
         cached = self._bands.get(shape_id)
         if cached is not None and cached[0] == grey and cached[1].shape == uv.shape and np.abs(cached[1] - uv).max() <= REUSE_TOLERANCE_PX:

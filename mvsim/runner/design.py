@@ -86,15 +86,20 @@ class DesignSweeper(BasicSweeper):
         self.fraction = list(fraction or [])
 
     def split_arguments(self, overrides: list[Override], max_batch_size: int | None) -> list[list[list[str]]]:  # type: ignore[override]
-        # As the basic sweeper: a later override of a key replaces an earlier one.
-        values: dict[str, list[str]] = {}
-        for override in overrides:
-            key = override.get_key_element()
-            values[key] = list(override.sweep_string_iterator()) if override.is_sweep_override() else [override.get_value_element_as_str()]
-        jobs = [[f"{k}={v}" for k, v in point.items()] for point in design_points(values, self.fraction)]
+        jobs = design_jobs(overrides, self.fraction)
         if max_batch_size is None or max_batch_size <= 0:
             return [jobs]
         return [jobs[i:i + max_batch_size] for i in range(0, len(jobs), max_batch_size)]
+
+
+def design_jobs(overrides: list[Override], fraction: list[str]) -> list[list[str]]:
+    """Each job's overrides, in the order the sweep runs them (what the run's manifest plans)."""
+    # As the basic sweeper: a later override of a key replaces an earlier one.
+    values: dict[str, list[str]] = {}
+    for override in overrides:
+        key = override.get_key_element()
+        values[key] = list(override.sweep_string_iterator()) if override.is_sweep_override() else [override.get_value_element_as_str()]
+    return [[f"{k}={v}" for k, v in point.items()] for point in design_points(values, fraction)]
 
 
 def swept_values(params: dict[str, Any]) -> dict[str, list[str]]:

@@ -42,15 +42,20 @@ def task_config(cfg: DictConfig) -> dict:
 
 
 def planned_jobs(config: DictConfig) -> list[list[str]] | None:
-    """Every job's overrides, as Hydra's basic sweeper will expand them; None for other sweepers."""
+    """Every job's overrides, as Hydra's basic sweeper or mvsim's designed one will expand them; None for other sweepers."""
     from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
-    if OmegaConf.select(config, "hydra.sweeper._target_") != BASIC_SWEEPER:
+    from mvsim.runner import design
+
+    target = OmegaConf.select(config, "hydra.sweeper._target_")
+    if target not in (BASIC_SWEEPER, design.PLUGIN_TARGET):
         return None
     params = OmegaConf.select(config, "hydra.sweeper.params") or {}
     arguments = [f"{k}={v}" for k, v in params.items()] + list(config.hydra.overrides.task)
     overrides = OverridesParser.create().parse_overrides(arguments)
+    if target == design.PLUGIN_TARGET:
+        return design.design_jobs(overrides, list(OmegaConf.select(config, "hydra.sweeper.fraction") or []))
     return [list(job) for batch in BasicSweeper.split_arguments(overrides, None) for job in batch]
 
 
