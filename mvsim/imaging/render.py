@@ -115,7 +115,8 @@ class Renderer:
         """Like :meth:`render`, into one buffer kept by the renderer and overwritten by the
         next call: only the pixels that changed are written, no full-frame copy."""
         outlines = self._outlines(scene, camera)
-        if self._frame_current and self.exposure.identity and self._unchanged(outlines, camera):
+        unchanged = self._unchanged(outlines, camera)
+        if self._frame_current and self.exposure.identity and unchanged:
             # The scene as last drawn into the buffer, and no noise: the buffer already holds its frame.
             return self._frame
         if self._frame is None:
@@ -123,7 +124,7 @@ class Renderer:
         else:
             for x0, y0, x1, y1 in self._frame_dirty:
                 self._frame[y0:y1, x0:x1] = self._blank[y0:y1, x0:x1]
-        return self._render(outlines, camera, self._frame, fresh=False)
+        return self._render(outlines, camera, self._frame, fresh=False, unchanged=unchanged)
 
     @staticmethod
     def _outlines(scene: Scene, camera: Camera) -> list[_Outline]:
@@ -138,10 +139,10 @@ class Renderer:
                 return False
         return True
 
-    def _render(self, outlines: list[_Outline], camera: Camera, frame: np.ndarray, fresh: bool) -> np.ndarray:
+    def _render(self, outlines: list[_Outline], camera: Camera, frame: np.ndarray, fresh: bool, unchanged: bool | None = None) -> np.ndarray:
         if camera.resolution != self.resolution:
             raise ValueError(f"renderer is {self.resolution} px, camera is {camera.resolution} px")
-        if self._unchanged(outlines, camera):
+        if self._unchanged(outlines, camera) if unchanged is None else unchanged:
             # Nothing moved by more than the tolerance: the canvas is this scene's radiance already.
             boxes = self._canvas_dirty
         else:

@@ -83,20 +83,8 @@ def run_tuning(sweep_dir: Path, jobs: int, fresh: bool, done_before: int, progre
             shutil.rmtree(out)
         out.parent.mkdir(parents=True, exist_ok=True)
         cmd = [str(tune), "--trials", str(TUNING_TRIALS), "--jobs", str(jobs), "--out", str(out), "--study", name, *scenario]
-        with (sweep_dir.parent / f"tuned_gains_{name}.log").open("w") as log:
-            proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env={**os.environ, "MVSIM_PARENT_PID": str(os.getpid())})
-            last = None
-            try:
-                while proc.poll() is None:
-                    done = done_before + finished(sweep_dir)
-                    if done != last:
-                        progress.show(done, "tuned_gains")
-                        last = done
-                    time.sleep(0.5)
-            except interrupt.Interrupted:
-                _stop(proc)
-                raise
-        rc = rc or proc.returncode
+        code = _watched(cmd, sweep_dir.parent / f"tuned_gains_{name}.log", sweep_dir, "tuned_gains", done_before, progress)
+        rc = rc or code  # every study runs; the step fails if one did
     return rc
 
 
@@ -129,7 +117,13 @@ def run_experiment(name: str, sweep_dir: Path, jobs: int, fresh: bool, done_befo
     mvsim = Path(sys.executable).with_name("mvsim")
     cmd = [str(mvsim), "-m", f"experiment={name}", f"hydra.sweep.dir={sweep_dir}", f"hydra.launcher.n_jobs={jobs}", "overwrite=true" if fresh else "resume=true"]
     sweep_dir.parent.mkdir(parents=True, exist_ok=True)
-    with (sweep_dir.parent / f"{name}.log").open("w") as log:
+    return _watched(cmd, sweep_dir.parent / f"{name}.log", sweep_dir, name, done_before, progress)
+
+
+def _watched(cmd: list[str], log_path: Path, sweep_dir: Path, name: str, done_before: int, progress: _Progress) -> int:
+    """Run ``cmd`` (its output to ``log_path``), showing the runs finished below ``sweep_dir``; its exit code.
+    An interrupt stops it (:func:`_stop`) and is raised again."""
+    with log_path.open("w") as log:
         proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env={**os.environ, "MVSIM_PARENT_PID": str(os.getpid())})
         try:
             last = None

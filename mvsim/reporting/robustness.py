@@ -29,12 +29,7 @@ def paper_bounds() -> dict[str, dict]:
 
 def failed_bounds(metrics: dict, bounds: dict[str, dict]) -> list[str]:
     """The bounds a run's metrics break (a missing metric breaks its bound)."""
-    out = []
-    for key, bound in bounds.items():
-        found, value = check.lookup(metrics, key)
-        if not found or not check.check_value(value, bound):
-            out.append(key)
-    return out
+    return check.broken(metrics, bounds)
 
 
 def _runs(runs: list, label: str) -> list:

@@ -47,6 +47,16 @@ def check_value(value: Any, bound: dict) -> bool:
     return True
 
 
+def broken(metrics: dict, bounds: dict[str, dict], missing_breaks: bool = True) -> list[str]:
+    """The keys of ``bounds`` a run's ``metrics`` break (a missing metric breaks its bound unless ``missing_breaks`` is false)."""
+    out = []
+    for key, bound in bounds.items():
+        found, value = lookup(metrics, key)
+        if (not found and missing_breaks) or (found and not check_value(value, bound)):
+            out.append(key)
+    return out
+
+
 def shipped_names() -> list[str]:
     """Names of the bounds files shipped with mvsim (``paper``: the paper's results as bounds)."""
     return sorted(p.name[: -len(".yaml")] for p in files("mvsim").joinpath("thresholds").iterdir() if p.name.endswith(".yaml"))

@@ -11,19 +11,9 @@ import yaml
 from mvsim.control.controllers import gains_for
 from mvsim.data.runio import write_json_atomic, write_text_atomic
 from mvsim.schema import Config
-from mvsim.tuning import objective
-from mvsim.tuning.study import Plan, _breaks
+from mvsim.tuning.study import Plan, run_cost
 
 SUMMARY = "tuning.json"
-
-
-def _run_cost(plan: Plan, run_dir: Path) -> tuple[float, str | None, dict | None]:
-    from mvsim.runner.results import load
-
-    metrics = load(run_dir).metrics
-    broken = [] if metrics is None else [k for k, b in plan.bounds.items() if _breaks(metrics, k, b)]
-    value, why = objective.cost(objective.parse(plan.expression), metrics, broken)
-    return value, why, metrics
 
 
 def preset_run(plan: Plan) -> Path:
@@ -41,9 +31,9 @@ def summarise(plan: Plan, study: optuna.Study, cfg: Config) -> dict:
     """Write ``tuning.json`` and ``controller/<stage>/tuned.yaml``; return the summary."""
     best = study.best_trial
     preset_dir = preset_run(plan)
-    preset_cost, preset_why, preset_metrics = _run_cost(plan, preset_dir)
+    preset_cost, preset_why, preset_metrics = run_cost(plan, preset_dir)
     best_dir = Path(best.user_attrs["run_dir"])
-    best_metrics = _run_cost(plan, best_dir)[2]
+    best_metrics = run_cost(plan, best_dir)[2]
     stage_cfg = getattr(cfg.controller, plan.stage)
     base = gains_for(stage_cfg, cfg.sample_hz)
     gains = {g: float(best.params.get(f"controller.{plan.stage}.gains.{g}", getattr(base, g))) for g in ("kp", "ki", "kd")}

@@ -101,7 +101,6 @@ def trial_overrides(plan: Plan, params: dict[str, float]) -> list[str]:
 def run_trial(plan: Plan, trial: optuna.Trial) -> float:
     """Sample the gains, run the job into its run directory, return its cost."""
     from mvsim.runner.job import run_job
-    from mvsim.runner.results import load
     from mvsim.schema import ConfigError
 
     params = {d.key: trial.suggest_float(d.key, d.low, d.high, log=d.log) for d in plan.space}
@@ -115,17 +114,21 @@ def run_trial(plan: Plan, trial: optuna.Trial) -> float:
         # Gains the validation refuses (a bound of the schema): the sampler learns to stay away.
         trial.set_user_attr("penalised", f"refused: {exc}")
         return objective.FAILED
-    metrics = load(run_dir).metrics
-    broken = [] if metrics is None else [k for k, b in plan.bounds.items() if _breaks(metrics, k, b)]
-    value, why = objective.cost(objective.parse(plan.expression), metrics, broken)
+    value, why, _ = run_cost(plan, run_dir)
     if why is not None:
         trial.set_user_attr("penalised", why)
     return value
 
 
-def _breaks(metrics: dict, key: str, bound: dict) -> bool:
-    found, value = check.lookup(metrics, key)
-    return found and not check.check_value(value, bound)
+def run_cost(plan: Plan, run_dir: Path) -> tuple[float, str | None, dict | None]:
+    """A finished run's cost under the plan (:func:`mvsim.tuning.objective.cost`), why it was penalised, and its metrics."""
+    from mvsim.runner.results import load
+
+    metrics = load(run_dir).metrics
+    # A bound whose metric the run lacks is the cost's to judge (it costs FAILED there), not broken here.
+    broken = [] if metrics is None else check.broken(metrics, plan.bounds, missing_breaks=False)
+    value, why = objective.cost(objective.parse(plan.expression), metrics, broken)
+    return value, why, metrics
 
 
 def work(plan: Plan, worker: int = 0) -> int:
