@@ -92,6 +92,10 @@ def test_force_control_metrics_by_hand():
     assert M.force_control(leaving, ref, -2.7778, 1.12e-6, "center_point")["settling_time_s"] is None
     # Without a hold there is no window for the steady state.
     assert M.force_control(df[df["stage"] == "force_control"], ref, -2.7778, 1.12e-6, "center_point")["steady_state_error_pct"] is None
+    # Overshoot: the true force's largest excursion above the reference (3 % at t = 0.3 s), 0 when it never passes it.
+    assert m["overshoot_pct"] == pytest.approx(3.0)
+    below = df.assign(**{"true.contact_force": np.minimum(df["true.contact_force"], ref)})
+    assert M.force_control(below, ref, -2.7778, 1.12e-6, "center_point")["overshoot_pct"] == 0.0
 
 
 def test_jaw_position_metrics_by_hand():
