@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 gym = pytest.importorskip("gymnasium")
-import mvsim.envs  # noqa: E402  (registers mvsim/Grasp-v0)
+import mvsim.envs  # noqa: E402,F401  (registers mvsim/Grasp-v0)
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 from mvsim.envs import ENV_ID, PaperPolicy  # noqa: E402
 from mvsim.envs.observe import FEATURE_NAMES  # noqa: E402

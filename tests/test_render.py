@@ -4,7 +4,7 @@ import pytest
 from mvsim.imaging.camera import Camera
 from mvsim.imaging.render import Renderer
 from mvsim.schema import Config
-from mvsim.sim.geometry import aligned_pose, initial_scene, plane_z, rectangle, to_world
+from mvsim.sim.geometry import aligned_pose, disc_outline, initial_scene, plane_z, rectangle, to_world
 from mvsim.sim.scene import Scene, Shape
 
 BG, FG = 200, 40
@@ -107,19 +107,58 @@ def _box_scene(x0_um: float) -> Scene:
 
 def test_a_scene_that_did_not_move_keeps_its_frame_and_one_that_moved_is_drawn_again(monkeypatch):
     """Issue 25: outlines within REUSE_TOLERANCE_PX of where they were drawn reuse the canvas; beyond it the frame is drawn."""
-    from mvsim.imaging import render
+    from mvsim.imaging import canvas
 
     cam = _camera()
     r = Renderer(cam.resolution, BG, 0.0, 0.0, np.random.default_rng(0))
     drawn = []
-    real = Renderer._draw_canvas
-    monkeypatch.setattr(Renderer, "_draw_canvas", lambda self, o, c: drawn.append(1) or real(self, o, c))
+    real = canvas.Canvas.draw
+    monkeypatch.setattr(canvas.Canvas, "draw", lambda self, o, c, m=None: drawn.append(1) or real(self, o, c, m))
     first = r.render_into(_box_scene(20.0), cam).copy()
-    again = r.render_into(_box_scene(20.0 + 0.5 * render.REUSE_TOLERANCE_PX), cam)  # 1 px = 1 um
+    again = r.render_into(_box_scene(20.0 + 0.5 * canvas.REUSE_TOLERANCE_PX), cam)  # 1 px = 1 um
     assert len(drawn) == 1 and np.array_equal(again, first)
     moved = r.render_into(_box_scene(20.3), cam)
     assert len(drawn) == 2 and not np.array_equal(moved, first)
     assert np.array_equal(moved, Renderer(cam.resolution, BG, 0.0, 0.0, np.random.default_rng(0)).render(_box_scene(20.3), cam))
+
+
+@pytest.mark.parametrize("blur", [0.0, 1.0])
+def test_redrawing_only_the_shapes_that_moved_gives_the_full_drawing_exactly(blur, monkeypatch):
+    """Issue 26: when only some outlines move and their boxes are apart from the others', only they
+    are redrawn; frame after frame of random moves (boxes apart, touching, overlapping, leaving the
+    view) the kept frame equals a fresh renderer's, pixel for pixel; a box moved along the pixel
+    grid repaints only its rows and columns whose coverage changed."""
+    from mvsim.imaging import canvas
+
+    cam = _camera(96)  # +-48 um
+    rng = np.random.default_rng(3)
+    kept = Renderer(cam.resolution, BG, 0.0, blur, np.random.default_rng(0))
+    partial, boxes_moved = [], []
+    real, real_move = canvas.Canvas._redraw, canvas.Canvas._move_box
+    monkeypatch.setattr(canvas.Canvas, "_redraw", lambda self, o, m: partial.append(r := real(self, o, m)) or r)
+    monkeypatch.setattr(canvas.Canvas, "_move_box", lambda self, a, b, g: boxes_moved.append(1) or real_move(self, a, b, g))
+    pos = {"a": [-30.0, -25.0], "b": [10.0, 5.0], "c": [-20.0, 20.0]}  # um
+    for k in range(60):
+        name = ("a", "b", "c")[k % 3]
+        if rng.random() < 0.8:
+            pos[name][0] += float(rng.normal(0.0, 8.0))
+            pos[name][1] += float(rng.normal(0.0, 8.0))
+        scene = Scene(
+            (
+                Shape("a", rectangle(*(np.array([pos["a"][0], pos["a"][0] + 15.0, pos["a"][1], pos["a"][1] + 12.0]) * 1e-6)), FG, (0.0, 0.0)),
+                Shape("b", disc_outline((pos["b"][0] * 1e-6, pos["b"][1] * 1e-6), 9e-6, [], 64), 120, (0.0, 0.0)),
+                Shape("c", rectangle(*(np.array([pos["c"][0] + 0.3, pos["c"][0] + 20.3, pos["c"][1], pos["c"][1] + 7.4]) * 1e-6)), 60, (0.0, 0.0)),
+            )
+        )
+        frame = kept.render_into(scene, cam)
+        fresh = Renderer(cam.resolution, BG, 0.0, blur, np.random.default_rng(0)).render(scene, cam)
+        assert np.array_equal(frame, fresh), k
+    redrawn = [t for t in partial if t is not None]
+    if blur:
+        assert not redrawn  # blurred together, the shapes are never redrawn apart
+    else:
+        assert len(redrawn) > 10 and len(redrawn) < len(partial)  # both paths were taken
+        assert len(boxes_moved) > 5  # and boxes were moved by their changed rows and columns
 
 
 def test_a_noisy_camera_exposes_a_kept_canvas_with_new_noise():

@@ -130,6 +130,7 @@ class Plant:
         # The object.
         self._radius = obj.diameter / 2.0 / LENGTH
         self._centre = (obj.position[0] / LENGTH, obj.position[1] / LENGTH)
+        self._outline: tuple[tuple, np.ndarray] | None = None  # the last outline built, and for which state
         self._friction = obj.substrate_friction / FORCE
         self._law = ContactLaw.of(obj, STIFFNESS, TIME).step(self._dt)
         self._range = obj.adhesion.range / LENGTH
@@ -330,7 +331,14 @@ class Plant:
         """The object's outline (vertices, 2), m: the disc flattened where it is indented."""
         c = self._centre
         start = self._stage_pose[2] + math.pi / 2.0  # vertices on the squeeze axis
-        return disc_outline((c[0] * LENGTH, c[1] * LENGTH), self._radius * LENGTH, self.cuts(), vertices, start)
+        key = (c, self._radius, tuple(self.cuts()), vertices, start)
+        # The outline is asked for by the scene and the truth every period, and is the same while the
+        # object rests: kept (read-only) for the last state it was built for.
+        if self._outline is None or self._outline[0] != key:
+            outline = disc_outline((c[0] * LENGTH, c[1] * LENGTH), self._radius * LENGTH, list(key[2]), vertices, start)
+            outline.flags.writeable = False
+            self._outline = (key, outline)
+        return self._outline[1]
 
     def pose(self) -> GripperPose:
         bx, by, th = self._stage_pose

@@ -17,6 +17,12 @@ MIN_AREA_PX = 12  # smallest blob (in decimated pixels) taken for a part
 SHARP_BLUR_PX = 0.6  # px: an edge blurred less than this is taken as sharp (a pixel's own spread reads 0-0.4)
 
 
+def clamp(x: np.ndarray, lo, hi) -> np.ndarray:
+    """``np.clip(x, lo, hi)``, the same values, without its Python-level dispatch (~6 us a call;
+    a frame's measurements clip some thirty small arrays)."""
+    return np.minimum(np.maximum(x, lo), hi)
+
+
 def blur_reach(blur_px: float) -> int:
     """Rows past a binarized edge that a Gaussian blur of ``blur_px`` (sigma, px) still darkens: 3 sigma."""
     return int(math.ceil(3.0 * blur_px)) if blur_px >= SHARP_BLUR_PX else 0
@@ -139,6 +145,9 @@ class Memory:
     widths: tuple[float, float] | None = None  # jaw widths, px, measured once (center_point)
     widths_scale: float | None = None  # m per px of the camera they were measured in
     last_jaws: tuple[Box, Box] | None = None  # coarse jaw boxes of the previous frame
+    last_object: Box | None = None  # the object's coarse box in the previous frame
+    last_window: tuple | None = None  # ((window, its sampled pixels), the box found in it) of the last object tracked
+    last_sums: tuple | None = None  # ((box, its pixels), their grey sums) of the object's last box (positions.grey_sums)
     blur_px: float = 0.0  # the blur last measured at a jaw's outer edge, Gaussian sigma, px
 
 

@@ -18,7 +18,7 @@ import numpy as np
 
 from mvsim.imaging.camera import Camera
 from mvsim.schema import GapMethod, VisionConfig
-from mvsim.vision.features import SHARP_BLUR_PX, Gap, Jaws, Levels, Memory, VisionError, blur_reach
+from mvsim.vision.features import SHARP_BLUR_PX, Gap, Jaws, Levels, Memory, VisionError, blur_reach, clamp
 from mvsim.vision.positions import tip_region
 
 _CLEARANCE_SMOOTH_PX = 0.6  # px, smoothing across the jaw edges before their profiles are compared
@@ -58,18 +58,22 @@ def jaw_band(band: np.ndarray, centre: int, background: float, level: float, obj
         raise VisionError("a jaw is missing from the tip region")
     last = centre + jaw.argmin(axis=0) - 1  # last jaw row below the centre line
     n = img.shape[0]
-    if np.any(last + 3 >= n):
+    if int(last.max()) + 3 >= n:
         raise VisionError("jaw inner edge outside the tip region")
-    cover = np.clip((background - img) / max(background - level, 1.0), 0.0, 1.0)
+    cover = clamp((background - img) / max(background - level, 1.0), 0.0, 1.0)
     outer = centre + 0.5 - cover[: centre + 1].sum(axis=0)
     # The blur, measured on every frame (the object's length, measured right after the widths, needs it).
     blur = memory.blur_px = edge_blur(raw, outer, background, level)
     # A blurred face's coverage reaches ~3 sigma past the binarized rows: cutting it there made the
     # widths 0.2 px short per jaw at 2.5 px of blur, and the gap as much too long.
     reach = 2 + blur_reach(blur)
-    rows = np.arange(n)[:, None]
-    inner = (rows > centre) & (rows <= np.minimum(last + reach, n - 1)[None, :])
-    width = (cover * inner).sum(axis=0) + (centre + 0.5 - outer)
+    if known_width is None:
+        # The width is what measure_widths keeps (the jaws' widths are measured once).
+        rows = np.arange(n)[:, None]
+        inner = (rows > centre) & (rows <= np.minimum(last + reach, n - 1)[None, :])
+        width = (cover * inner).sum(axis=0) + (centre + 0.5 - outer)
+    else:
+        width = np.full(1, np.nan)
     if known_width is not None:
         if blur < SHARP_BLUR_PX:
             # Sharp edges: each pixel's jaw share is known from the face, the rest splits into
@@ -87,7 +91,9 @@ def jaw_band(band: np.ndarray, centre: int, background: float, level: float, obj
         bg = band >= p.object_threshold
         cols = np.arange(band.shape[1])
         contact = bool(np.any(~bg[last + 1, cols] & ~bg[last + 2, cols]))
-    return {"outer": outer, "last": last, "width": width, "edge": edge_peak(img, last, +1), "contact": contact}
+    # The derivative peak only for the method that uses it.
+    edge = edge_peak(img, last, +1) if p.gap_method is GapMethod.find_peaks else None
+    return {"outer": outer, "last": last, "width": width, "edge": edge, "contact": contact}
 
 
 def sharp_clearance(raw: np.ndarray, face: np.ndarray, background: float, jaw: float, obj: float, rows: int = 4, columns: int = 5) -> float:
@@ -103,14 +109,13 @@ def sharp_clearance(raw: np.ndarray, face: np.ndarray, background: float, jaw: f
     n = raw.shape[0]
     r0 = np.floor(face + 0.5).astype(int)
     span = max(background - obj, 1.0)
-    total = np.zeros(raw.shape[1], dtype=np.float64)
-    cols = np.arange(raw.shape[1])
-    for k in range(rows):
-        r = np.minimum(r0 + k, n - 1)
-        a = np.clip(face - (r - 0.5), 0.0, 1.0)
-        grey = raw[r, cols]
-        total += np.clip((grey - a * jaw - (1.0 - a) * obj) / span, 0.0, 1.0 - a)
-    return float(np.sort(total)[:columns].mean())
+    r = np.minimum(r0[None, :] + np.arange(rows)[:, None], n - 1)  # (rows, columns)
+    a = clamp(face[None, :] - (r - 0.5), 0.0, 1.0)
+    grey = np.take_along_axis(raw, r, axis=0)
+    total = clamp((grey - a * jaw - (1.0 - a) * obj) / span, 0.0, 1.0 - a).sum(axis=0)
+    # The smallest, in ascending order as a full sort gives them (the mean's rounding follows the order).
+    smallest = np.sort(np.partition(total, columns - 1)[:columns]) if total.size > columns else np.sort(total)
+    return float(smallest.mean())
 
 
 def edge_blur(raw: np.ndarray, outer: np.ndarray, background: float, level: float, reach: int = 8) -> float:
@@ -119,7 +124,7 @@ def edge_blur(raw: np.ndarray, outer: np.ndarray, background: float, level: floa
     r = int(round(float(np.mean(outer))))
     lo, hi = max(r - reach, 0), min(r + reach + 1, raw.shape[0])
     prof = ((background - raw[lo:hi]) / max(background - level, 1.0)).mean(axis=1)
-    d = np.clip(np.diff(prof), 0.0, None)
+    d = np.maximum(np.diff(prof), 0.0)
     if d.sum() <= 0:
         return 0.0
     x = np.arange(d.size) + 0.5

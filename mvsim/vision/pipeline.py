@@ -96,12 +96,12 @@ class Vision:
         return levels(frame, self.p)
 
     def find_object(self, frame: np.ndarray) -> Box:
-        """Box of the object: the largest blob of object grey."""
-        return positions.find_object(frame, self.p)
+        """Box of the object: the largest blob of object grey (tracked from the previous frame)."""
+        return positions.find_object(frame, self.p, self.memory)
 
     def object_centre(self, frame: np.ndarray, lv: Levels | None = None) -> tuple[float, float, float]:
         """Sub-pixel (u, v) of the object, the centroid of its coverage, and its area, px^2."""
-        return positions.object_centre(frame, self.p, lv)
+        return positions.object_centre(frame, self.p, lv, self.memory)
 
     def object_length(self, frame: np.ndarray, lv: Levels | None = None) -> float:
         """The object's extent along v (the squeeze axis) through its centre, px (see :meth:`object_ends`)."""
@@ -110,7 +110,7 @@ class Vision:
 
     def object_ends(self, frame: np.ndarray, lv: Levels | None = None) -> tuple[float, float]:
         """The rows of the object's two ends along v through its centre, px (:func:`~mvsim.vision.positions.object_ends`)."""
-        return positions.object_ends(frame, self.p, self.memory.blur_px, lv)
+        return positions.object_ends(frame, self.p, self.memory.blur_px, lv, self.memory)
 
     def object_length_threshold(self, frame: np.ndarray) -> float:
         """The original generation's length: the raw frame thresholded, whole pixels."""

@@ -13,26 +13,72 @@ import numpy as np
 
 from mvsim.imaging.camera import Camera
 from mvsim.schema import VisionConfig
-from mvsim.vision.features import SHARP_BLUR_PX, Box, Jaws, Levels, Memory, VisionError, blobs, hist_level, levels
+from mvsim.vision.features import SHARP_BLUR_PX, Box, Jaws, Levels, Memory, VisionError, blobs, clamp, hist_level, levels
 
 _TRACK_MARGIN_PX = 64  # how far a jaw may move between frames and still be tracked
+_OBJECT_TRACK_PX = 24  # how far the object may move between frames and still be tracked
 _OBJECT_MARGIN_PX = 8  # px more around the object box: room for a blurred edge
 _PLATEAU_PX = 4  # px at the start of the front window that lie inside the bar
 _FRONT_TAIL_PX = 6  # px past a jaw's front edge that its coverage is summed over (a 2 px blur's tail)
 
 
-def find_object(frame: np.ndarray, p: VisionConfig) -> Box:
-    """Box of the object: the largest blob of object grey."""
+def find_object(frame: np.ndarray, p: VisionConfig, memory: Memory | None = None) -> Box:
+    """Box of the object: the largest blob of object grey.
+
+    With ``memory``, it is looked for near where it was last found first
+    (:func:`object_near`), and in the whole (decimated) frame when that fails.
+    """
+    found = object_near(frame, memory, p) if memory is not None and memory.last_object is not None else None
+    if found is None:
+        found = _object_blob(frame, Box(0, 0, frame.shape[1], frame.shape[0]), p)
+        if found is None:
+            raise VisionError("object not found")
+    if memory is not None:
+        memory.last_object = found
+    # The coarse box can miss up to a decimated pixel, and the opening one more, on each side.
+    return found.grow(3 * p.decimation + _OBJECT_MARGIN_PX, frame.shape)
+
+
+def object_near(frame: np.ndarray, memory: Memory, p: VisionConfig) -> Box | None:
+    """The object's coarse box in a window around the last one (``memory.last_object``), or None
+    if it is not wholly inside.
+
+    The window lies on the whole frame's decimation grid, and a blob 2
+    decimated px clear of the window's inner edges has the same pixels and
+    opening as in the whole frame, so the box is the one the full search
+    finds (for the largest blob there). A window whose sampled pixels are
+    those of the last frame's gives the last box again."""
     d = p.decimation
-    sub = frame[::d, ::d]
+    h, w = frame.shape
+    grown = memory.last_object.grow(_OBJECT_TRACK_PX, frame.shape)
+    win = Box(grown.u0 // d * d, grown.v0 // d * d, min(-(-grown.u1 // d) * d, w), min(-(-grown.v1 // d) * d, h))
+    key = (win, frame[win.v0:win.v1:d, win.u0:win.u1:d].tobytes())
+    if memory.last_window is not None and memory.last_window[0] == key:
+        return memory.last_window[1]
+    found = _object_blob(frame, win, p)
+    if found is None:
+        return None
+    clear = 2 * d
+    if (win.u0 > 0 and found.u0 - win.u0 < clear) or (win.v0 > 0 and found.v0 - win.v0 < clear):
+        return None
+    if (win.u1 < w and win.u1 - found.u1 < clear) or (win.v1 < h and win.v1 - found.v1 < clear):
+        return None
+    memory.last_window = (key, found)
+    return found
+
+
+def _object_blob(frame: np.ndarray, win: Box, p: VisionConfig) -> Box | None:
+    """The coarse (decimated) box of the largest object-grey blob in ``win`` (on the frame's decimation grid), or None."""
+    d = p.decimation
+    sub = frame[win.v0:win.v1:d, win.u0:win.u1:d]
     mask = (sub >= p.plunger_threshold) & (sub < p.object_threshold)
     # Opening drops the thin anti-aliased rims of the dark parts, whose greys pass for the object's.
     mask = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_OPEN, np.ones((2, 2), np.uint8))
-    found = blobs(mask, p.decimation)
+    found = blobs(mask, d)
     if not found:
-        raise VisionError("object not found")
-    # The coarse box can miss up to a decimated pixel, and the opening one more, on each side.
-    return found[0][1].grow(3 * d + _OBJECT_MARGIN_PX, frame.shape)
+        return None
+    b = found[0][1]
+    return Box(b.u0 + win.u0, b.v0 + win.v0, b.u1 + win.u0, b.v1 + win.v0)
 
 
 def object_weights(frame: np.ndarray, box: Box, lv: Levels, p: VisionConfig) -> np.ndarray:
@@ -48,11 +94,20 @@ def object_weights(frame: np.ndarray, box: Box, lv: Levels, p: VisionConfig) -> 
     return w
 
 
-def locate(frame: np.ndarray, lv: Levels, p: VisionConfig) -> tuple[Box, float, float, float]:
+def locate(frame: np.ndarray, lv: Levels, p: VisionConfig, memory: Memory | None = None) -> tuple[Box, float, float, float]:
     """The object's box, the sub-pixel centroid (u, v) of its coverage and its area, px^2."""
-    box = find_object(frame, p)
-    w = object_weights(frame, box, lv, p)
-    cols, rows = w.sum(axis=0), w.sum(axis=1)
+    box = find_object(frame, p, memory)
+    roi = frame[box.v0:box.v1, box.u0:box.u1]
+    lo, hi, grey_cols, grey_rows = grey_sums(roi, box, memory)
+    span = max(lv.background - lv.object, 1.0)
+    if lo >= max(p.plunger_threshold, lv.background - 2.0 * span) and hi <= lv.background + span:
+        # No dark part in the box and no grey the weights would clip: the coverage is linear in the
+        # grey levels, so its sums follow from the pixels' integer row and column sums (exact).
+        cols = (roi.shape[0] * lv.background - grey_cols) / span
+        rows = (roi.shape[1] * lv.background - grey_rows) / span
+    else:
+        w = object_weights(frame, box, lv, p)
+        cols, rows = w.sum(axis=0), w.sum(axis=1)
     total = float(cols.sum())
     if total <= 0:
         raise VisionError("object not found")
@@ -61,13 +116,33 @@ def locate(frame: np.ndarray, lv: Levels, p: VisionConfig) -> tuple[Box, float, 
     return box, u, v, total
 
 
-def object_centre(frame: np.ndarray, p: VisionConfig, lv: Levels | None = None) -> tuple[float, float, float]:
+def grey_sums(roi: np.ndarray, box: Box, memory: Memory | None = None) -> tuple[float, float, np.ndarray, np.ndarray]:
+    """The darkest and brightest grey in ``roi`` and its column and row sums (exact integers, as float64).
+
+    With ``memory``, kept for the last box and pixels: a resting object's
+    pixels are summed once (the levels the coverage needs are applied after)."""
+    key = (box, roi.tobytes()) if memory is not None else None
+    if key is not None and memory.last_sums is not None and memory.last_sums[0] == key:
+        return memory.last_sums[1]
+    lo, hi, _, _ = cv2.minMaxLoc(roi)
+    sums = (
+        lo,
+        hi,
+        cv2.reduce(roi, 0, cv2.REDUCE_SUM, dtype=cv2.CV_32S).ravel().astype(np.float64),
+        cv2.reduce(roi, 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S).ravel().astype(np.float64),
+    )
+    if key is not None:
+        memory.last_sums = (key, sums)
+    return sums
+
+
+def object_centre(frame: np.ndarray, p: VisionConfig, lv: Levels | None = None, memory: Memory | None = None) -> tuple[float, float, float]:
     """Sub-pixel (u, v) of the object, the centroid of its coverage, and its area, px^2."""
-    _, u, v, area = locate(frame, lv or levels(frame, p), p)
+    _, u, v, area = locate(frame, lv or levels(frame, p), p, memory)
     return (u, v, area)
 
 
-def object_ends(frame: np.ndarray, p: VisionConfig, blur_px: float, lv: Levels | None = None) -> tuple[float, float]:
+def object_ends(frame: np.ndarray, p: VisionConfig, blur_px: float, lv: Levels | None = None, memory: Memory | None = None) -> tuple[float, float]:
     """The rows of the object's two ends along v (the squeeze axis) through its centre, px.
 
     Crop to the object, median-filter and binarize it to find its run in
@@ -80,7 +155,7 @@ def object_ends(frame: np.ndarray, p: VisionConfig, blur_px: float, lv: Levels |
     outline's polygon facets.)
     """
     lv = lv or levels(frame, p)
-    box, u, v, _ = locate(frame, lv, p)
+    box, u, v, _ = locate(frame, lv, p, memory)
     crop = np.ascontiguousarray(frame[box.v0:box.v1, box.u0:box.u1])
     if p.filter_size > 1:
         crop = cv2.medianBlur(crop, p.filter_size)
@@ -206,7 +281,7 @@ def find_jaws(frame: np.ndarray, p: VisionConfig, memory: Memory, tip_length: fl
         # Centre line over the tip's columns, from the column coverage.
         c0 = max(int(front_u - 0.8 * tip_px), box.u0)
         c1 = max(int(front_u) - 2, c0 + 1)
-        block = np.clip((lv.background - frame[box.v0:box.v1, c0:c1].astype(np.float32)) / span, 0.0, 1.0)  # clipped: weights
+        block = clamp((lv.background - frame[box.v0:box.v1, c0:c1].astype(np.float32)) / span, 0.0, 1.0)  # clipped: weights
         v = np.arange(box.v0, box.v1, dtype=np.float64)
         vs.append(float(((v @ block) / np.maximum(block.sum(axis=0), 1e-9)).mean()))
     return Jaws(front_u, vs[0], vs[1], boxes[0], boxes[1], level)
