@@ -200,3 +200,40 @@ def test_render_between_two_render_intos_does_not_leave_a_stale_buffer():
     b = r.render(_box_scene(30.0), cam)
     again = r.render_into(_box_scene(30.0), cam)
     assert np.array_equal(again, b) and not np.array_equal(again, a)
+
+
+def test_a_turned_bar_takes_its_exact_signed_distance():
+    """A jaw turned off the pixel grid (a small convex outline): every band pixel's coverage is
+    clip(0.5 - d) of its exact signed distance d to the outline (OpenCV's pointPolygonTest)."""
+    import cv2
+
+    from mvsim.imaging import coverage
+
+    cam = _camera(96)
+    c, s = np.cos(0.1), np.sin(0.1)
+    bar = rectangle(-35e-6, 35e-6, -6e-6, 6e-6) @ np.array([[c, s], [-s, c]]) + np.array([1.3e-6, 0.4e-6])
+    uv = cam.project(bar)
+    assert coverage.is_small_convex(uv) and not coverage.is_pixel_aligned_box(uv)  # the path under test
+    img = Renderer(cam.resolution, BG, 0.0, 0.0, np.random.default_rng(0)).render(Scene((Shape("jaw_left", bar, FG, (0.0, 0.0)),)), cam)
+    contour = uv.astype(np.float32).reshape(-1, 1, 2)
+    rows, cols = np.nonzero((img > FG) & (img < BG))
+    assert len(rows) > 100
+    for v, u in zip(rows, cols):
+        d = cv2.pointPolygonTest(contour, (float(u), float(v)), True)  # > 0 inside
+        want = BG + np.clip(0.5 + d, 0.0, 1.0) * (FG - BG)
+        assert abs(float(img[v, u]) - want) <= 0.51 + 0.01 * (BG - FG), (u, v)
+
+
+def test_convex_signed_distance_is_the_distance_to_the_outline():
+    import cv2
+
+    from mvsim.imaging.coverage import convex_signed_distance
+
+    rng = np.random.default_rng(3)
+    poly = np.array([[10.0, 12.0], [70.0, 18.0], [64.0, 41.0], [30.0, 50.0], [8.0, 33.0]])
+    pts = rng.uniform(0.0, 80.0, (2000, 2))
+    contour = poly.astype(np.float32).reshape(-1, 1, 2)
+    want = np.array([-cv2.pointPolygonTest(contour, (float(x), float(y)), True) for x, y in pts])
+    np.testing.assert_allclose(convex_signed_distance(pts, poly), want, atol=1e-4)
+    np.testing.assert_allclose(convex_signed_distance(pts, poly[::-1]), want, atol=1e-4)  # either orientation
+

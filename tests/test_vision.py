@@ -177,3 +177,31 @@ def test_a_commanded_turn_makes_the_loop_fit_the_axis_again(config, monkeypatch)
 
     loop.run([Turn()], None)
     assert len(forgotten) == 1
+
+
+@pytest.mark.parametrize("angle", [0.1, -0.23, 0.004, 0.34])
+def test_the_turned_view_warps_only_what_is_not_background_and_equals_the_whole_warp(angle):
+    """The view turned onto the gripper axis is computed only near the frame's non-background
+    pixels; it is the whole frame's warp bit for bit, for parts anywhere (at the edges too) and
+    for a frame whose background is not uniform (a noisy one: the whole frame is warped)."""
+    import math
+
+    import cv2
+
+    from mvsim.vision.axis import _turn_margins
+    from mvsim.vision.turn import turn
+
+    rng = np.random.default_rng(int(abs(angle) * 1000))
+    h, w = 300, 400
+    frame = np.full((h, w), 220, np.uint8)
+    cv2.fillPoly(frame, [np.array([[0, 120], [260, 100], [265, 140], [0, 160]], np.int32)], 40, cv2.LINE_AA)
+    cv2.circle(frame, (330, 200), 37, 120, -1, cv2.LINE_AA)
+    frame[290:, 390:] = 90  # a part in the corner: its blends reach beyond the frame
+    mu, mv = _turn_margins(w, h)
+    m = cv2.getRotationMatrix2D(((w - 1) / 2.0, (h - 1) / 2.0), math.degrees(angle), 1.0)
+    m[:, 2] += (mu, mv)
+    out = (w + 2 * mu, h + 2 * mv)
+    noisy = np.clip(frame + rng.integers(-2, 3, frame.shape), 0, 255).astype(np.uint8)
+    for f, border in ((frame, 220.0), (np.full((h, w), 220, np.uint8), 220.0), (noisy, 220.0), (frame, 219.5)):
+        whole = cv2.warpAffine(f, m, out, flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=border)
+        np.testing.assert_array_equal(turn(f, m, out, border), whole)

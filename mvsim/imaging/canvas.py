@@ -19,7 +19,7 @@ import cv2
 import numpy as np
 
 from mvsim.imaging.camera import Camera
-from mvsim.imaging.coverage import STAR_SPAN_PX, band_signed_distance, blend, interval_cover, is_pixel_aligned_box, is_smooth, smooth_signed_distance, star_angles
+from mvsim.imaging.coverage import STAR_SPAN_PX, band_signed_distance, blend, convex_signed_distance, interval_cover, is_pixel_aligned_box, is_small_convex, is_smooth, smooth_signed_distance, star_angles
 
 _SHIFT = 8  # fractional bits OpenCV uses for vertex coordinates
 # An outline that moved by at most this (px) since the last frame reuses that frame's edge band:
@@ -265,11 +265,13 @@ class Canvas:
             return (x0, y0, x1, y1)
         pts = np.rint(uv * _SCALE).astype(np.int32)
         labels = self._labels
-        smooth = is_smooth(uv)
-        star = star_angles(uv) if uv.shape[0] >= 12 else None
-        if star is not None:
-            # A star-shaped outline: one call marks the band, and each band pixel's segment
-            # follows from its angle about the centroid.
+        convex = is_small_convex(uv)
+        smooth = not convex and is_smooth(uv)
+        star = star_angles(uv) if not convex and uv.shape[0] >= 12 else None
+        if convex or star is not None:
+            # One call marks the band (the same pixels as its segments' lines one by one). A small
+            # convex outline needs no segment per pixel; a star-shaped one's follows from the pixel's
+            # angle about the centroid.
             cv2.polylines(labels, [pts], True, 1, 3, cv2.LINE_8, _SHIFT)
         else:
             for i in range(pts.shape[0]):
@@ -285,11 +287,13 @@ class Canvas:
             centre, a0, direction, rel = star
             a = np.mod(direction * (np.arctan2(by - centre[1], bx - centre[0]) - a0), 2 * np.pi)
             seg = np.searchsorted(rel, a, side="right") - 1
-        else:
+        elif not convex:
             seg = labels[by, bx].astype(np.int64) - 1
         labels[by, bx] = 0
         centres = np.stack([bx, by], axis=1).astype(float)
-        if smooth:
+        if convex:
+            sd = convex_signed_distance(centres, uv)
+        elif smooth:
             sd = smooth_signed_distance(centres, seg, uv)
         else:
             # A band pixel's angular segment lies within a few px of its nearest (where a flat

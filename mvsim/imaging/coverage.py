@@ -46,6 +46,44 @@ def band_signed_distance(px: np.ndarray, seg: np.ndarray, poly: np.ndarray, span
     return np.where(side > 0, dist, -dist)
 
 
+CONVEX_MAX_VERTICES = 8  # a convex outline up to this many vertices takes its exact signed distance over all edges
+
+
+def is_small_convex(poly: np.ndarray) -> bool:
+    """A convex outline of at most CONVEX_MAX_VERTICES vertices (a jaw or the plunger, turned or not)."""
+    e = poly.shape[0]
+    if e < 3 or e > CONVEX_MAX_VERTICES:
+        return False
+    d = np.roll(poly, -1, axis=0) - poly
+    cross = d[:, 0] * np.roll(d[:, 1], -1) - d[:, 1] * np.roll(d[:, 0], -1)
+    return bool(np.all(cross > 0) or np.all(cross < 0))
+
+
+def convex_signed_distance(px: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """Exact signed distance (P,) of points (P, 2) to a small convex polygon (E, 2); < 0 inside.
+
+    A convex polygon is the intersection of its edges' half-planes: inside, the distance to the
+    outline is the nearest edge line's (the largest signed line distance); outside, it is the
+    nearest segment's. One pass per edge, no search for the nearest."""
+    nxt = np.roll(poly, -1, axis=0)
+    area2 = float(np.dot(poly[:, 0], nxt[:, 1]) - np.dot(nxt[:, 0], poly[:, 1]))
+    orient = 1.0 if area2 > 0 else -1.0
+    x, y = px[:, 0], px[:, 1]
+    line = None
+    d2 = None
+    for (ax, ay), (bx, by) in zip(poly.tolist(), nxt.tolist()):
+        ex, ey = bx - ax, by - ay
+        len2 = max(ex * ex + ey * ey, 1e-24)
+        dx, dy = x - ax, y - ay
+        s = (orient / math.sqrt(len2)) * (dx * ey - dy * ex)
+        line = s if line is None else np.maximum(line, s)
+        t = np.clip((dx * ex + dy * ey) / len2, 0.0, 1.0)
+        qx, qy = dx - t * ex, dy - t * ey
+        q = qx * qx + qy * qy
+        d2 = q if d2 is None else np.minimum(d2, q)
+    return np.where(line > 0, np.sqrt(d2), line)
+
+
 def blend(under: np.ndarray, share: np.ndarray, grey: np.float32, prev: np.ndarray, background: float) -> np.ndarray:
     """A shape covering ``share`` of pixels that hold ``under``, of which earlier shapes cover ``prev``.
 

@@ -10,6 +10,7 @@ import numpy as np
 from mvsim.imaging.camera import Camera
 from mvsim.schema import VisionConfig
 from mvsim.vision.features import MIN_AREA_PX, View, VisionError, background_level
+from mvsim.vision.turn import turn
 
 _MIN_TURN = 5e-4  # rad
 _MAX_TURN = 0.35  # rad: the largest gripper angle a turned view has room for
@@ -109,5 +110,5 @@ class HeldAxis:
         mu, mv = _turn_margins(w, h)
         m = cv2.getRotationMatrix2D(((w - 1) / 2.0, (h - 1) / 2.0), math.degrees(angle), 1.0)
         m[:, 2] += (mu, mv)
-        turned = cv2.warpAffine(frame, m, (w + 2 * mu, h + 2 * mv), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=background_level(frame))
+        turned = turn(frame, m, (w + 2 * mu, h + 2 * mv), background_level(frame))
         return View(turned, angle, m)
