@@ -284,13 +284,14 @@ def test_the_gains_follow_the_sample_frequencys_presets_until_typed(page, app):
 
 
 def _run_into_a_long_hold(page, app) -> None:
-    """Start a run from the main page with a 30 s hold and wait until it holds."""
+    """Start a run from the main page with a 300 s hold and wait until it holds (30 s of hold
+    took under 6 s once the renderer reused still frames: the run ended before the test looked)."""
     page.goto(app.url + "/")
     page.locator(_id("field-vbfm.calibration")).fill("paper")
     page.locator(_id("tab-force")).click()
-    page.locator(_id("field-hold.duration")).fill("30")
+    page.locator(_id("field-hold.duration")).fill("300")
     page.locator(_id("tab-simulation")).click()
-    page.get_by_text("hold.duration=30.0").wait_for()
+    page.get_by_text("hold.duration=300.0").wait_for()
     page.locator(_id("run")).click(timeout=RUN_TIMEOUT_MS)  # enabled once the page has validated the edits (slow on a loaded machine)
     page.wait_for_function("sel => { const e = document.querySelector(sel); return e !== null && e.innerText.startsWith('running: hold'); }", arg=_id("status"), timeout=RUN_TIMEOUT_MS)
 

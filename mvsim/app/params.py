@@ -344,6 +344,8 @@ SCENE = [
     Param("camera.pixel_size", "pixel size", "um", 1e6, 0.5, 10, 0.1),
     Param("camera.resolution", "width", "px", 1, 200, 2000, 10, index=0, kind="int"),
     Param("camera.resolution", "height", "px", 1, 200, 2000, 10, index=1, kind="int"),
+    Param("camera.autofocus.method", "autofocus (with a lens)", "", kind="choice", options=("none", "sweep", "hill_climb")),
+    Param("camera.autofocus.start_offset", "focus start offset", "um", 1e6, -500, 500, 5),
     # gripper, jaws, plunger
     Param("gripper.position", "gripper x", "mm", 1e3, -2, 6, 0.01, index=0),
     Param("gripper.position", "gripper y", "mm", 1e3, -3, 3, 0.01, index=1),

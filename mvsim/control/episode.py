@@ -8,7 +8,7 @@ stages themselves are in :mod:`mvsim.control.stages`."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Callable
 
 import numpy as np
@@ -58,6 +58,10 @@ class Loop:
         self.period = 1.0 / cfg.sample_hz
         self.plant = Plant(cfg.gripper, cfg.object, cfg.sample_hz, cfg.physics.max_step, component_rng(cfg.seed, "plant"))
         self.before, self.after = Camera.views(cfg.camera, plane_z(cfg.gripper))
+        offset = cfg.camera.autofocus.start_offset
+        if offset:
+            # The plane in focus starts ``offset`` above the one the lens would be set to (autofocus).
+            self.before, self.after = (replace(c, focus_distance=c.focus_distance - offset) for c in (self.before, self.after))
         self.camera = self.before
         self.renderer = Renderer.for_camera(cfg.camera, cfg.scene.background, component_rng(cfg.seed, "camera"))
         self.vision = Vision(cfg.vision, cfg.gripper)

@@ -212,6 +212,27 @@ def release(df: pd.DataFrame) -> dict[str, Any]:
     }
 
 
+def autofocus(df: pd.DataFrame, object_z: float) -> dict[str, Any]:
+    """The focus search after the zoom: its frames and time (from the zoom's end to the frame it
+    ended on), the true distance of the plane in focus from the object's height (``object_z``, m)
+    at its start and where it left the lens, um, and the focus measure's gain over the search."""
+    rows = stage_rows(df, "camera_control")
+    if rows.empty or "measured.focal_plane_start_z" not in rows:
+        return {}
+    start = rows[rows["measured.focal_plane_start_z"].notna()]
+    search = rows[rows["measured.focus_measure"].notna()]
+    if start.empty or search.empty:
+        return {}
+    measure = search["measured.focus_measure"].to_numpy()
+    return {
+        "frames": int(len(search)),
+        "time_s": float(search["t"].iloc[-1] - start["t"].iloc[0]),
+        "start_error_um": abs(float(start["measured.focal_plane_start_z"].iloc[0]) - object_z) * UM,
+        "focus_error_um": abs(float(search["measured.focal_plane_next_z"].iloc[-1]) - object_z) * UM,
+        "measure_gain": float(measure.max() / measure[0]) if measure[0] > 0 else None,
+    }
+
+
 def clean(value: Any) -> Any:
     """JSON-safe: NaN and inf become None, numpy scalars plain numbers."""
     if isinstance(value, dict):

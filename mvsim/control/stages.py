@@ -7,16 +7,19 @@ time, countdowns in whole periods)."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
+from mvsim.control.autofocus import SEARCHES
 from mvsim.control.controllers import Controller, make_controller
-from mvsim.control.episode import STOP, Loop, StageBase, Step
+from mvsim.control.episode import STOP, Loop, StageBase, StageFailure, Step
 from mvsim.imaging.camera import Camera
 from mvsim.schema import Stage
 from mvsim.sim.state import Command
-from mvsim.vision.features import Gap, Jaws, View
+from mvsim.vision.features import Box, Gap, Jaws, View
+from mvsim.vision.focus import focus_measure
 
 # Along the gripper axis the tips may not reach the clearance line sooner than this many periods:
 # the command acts a period late, and the stage lags by a few ms behind it.
@@ -131,21 +134,61 @@ class GripperPosition(StageBase):
 
 
 class CameraControl(StageBase):
-    """Move focal length and Zc linearly to camera.zoom over camera_control.duration."""
+    """Move focal length and Zc linearly to camera.zoom over camera_control.duration; then, with
+    ``camera.autofocus.method``, search the lens' focus for the sharpest frames (:class:`Autofocus`)."""
 
     name = Stage.camera_control.name
 
     def start(self, loop: Loop) -> None:
         self.clock = _Countdown(loop.cfg.camera_control.duration, loop.hz)
         self.n = self.clock.left
+        self.focus: Autofocus | None = None
 
     def step(self, loop: Loop, frame: np.ndarray) -> Step:
+        if self.focus is not None:
+            return self.focus.step(loop, frame)
         done = self.clock.tick()
         f = (self.n - self.clock.left) / self.n
         b, a = loop.before, loop.after
         focus = b.focus_distance + f * (a.focus_distance - b.focus_distance)
         loop.camera = b.zoomed(b.focal_length + f * (a.focal_length - b.focal_length), b.depth + f * (a.depth - b.depth), focus)
-        return Step(STOP, done, {"focal_length": loop.camera.focal_length})
+        measured = {"focal_length": loop.camera.focal_length}
+        if done and loop.cfg.camera.autofocus.method != "none":
+            self.focus = Autofocus(loop)
+            measured["focal_plane_start_z"] = loop.camera.focal_plane_z
+            measured.update(self.focus.next_lens(loop))
+            done = False
+        return Step(STOP, done, measured)
+
+
+class Autofocus:
+    """The lens' focus distance searched, one frame a position (:mod:`mvsim.control.autofocus`),
+    on the focus measure of the region the object takes in the first frame at the zoom."""
+
+    def __init__(self, loop: Loop):
+        self.p = loop.cfg.camera.autofocus
+        self.search = SEARCHES[self.p.method](self.p, loop.camera.focus_distance)
+        self.lens = self.search.first()  # m, the focus distance of the next frame
+        self.region: Box | None = None
+        self.frames = 0
+
+    def next_lens(self, loop: Loop) -> dict[str, float]:
+        """Set the lens for the next frame; what the stage records of it (its own setting, m)."""
+        loop.camera = replace(loop.camera, focus_distance=self.lens)
+        return {"focus_next": self.lens, "focal_plane_next_z": loop.camera.focal_plane_z}
+
+    def step(self, loop: Loop, frame: np.ndarray) -> Step:
+        if self.frames >= self.p.max_frames:
+            raise StageFailure(f"autofocus: not in focus after {self.frames} frames (camera.autofocus.max_frames)")
+        self.frames += 1
+        if self.region is None:
+            # The object's region at the start, kept: a region that grew and shrank with the blur
+            # would weigh the background differently from frame to frame.
+            self.region = loop.vision.find_object(frame)
+        value = focus_measure(frame, self.p.measure, self.region)
+        self.lens, done = self.search.next(value)
+        measured = {"focus_measure": value, "focus_distance": loop.frame_camera.focus_distance, **self.next_lens(loop)}
+        return Step(STOP, done, measured)
 
 
 def _features(view: View, gap: Gap) -> dict[str, Any]:

@@ -332,3 +332,19 @@ def stability(result: dict):
 
 def close_all() -> None:
     plt.close("all")
+
+
+# -- autofocus ---------------------------------------------------------------------------------------
+def autofocus(table: pd.DataFrame):
+    """The autofocus study: the focus error each search left, and the frames it took, against the start offset."""
+    fig, axes = _fig(1, 2, height=2.8)
+    for (method, measure), rows in table.groupby(["method", "measure"]):
+        x = rows["start offset [um]"]
+        axes[0, 0].plot(x, rows["focus error [um]"], "o-", ms=3, label=f"{method}, {measure}")
+        axes[0, 1].plot(x, rows["frames"], "o-", ms=3, label=f"{method}, {measure}")
+    axes[0, 0].set_xlabel("start offset of the plane in focus (um)")
+    axes[0, 0].set_ylabel("focus error at the end (um)")
+    axes[0, 1].set_xlabel("start offset of the plane in focus (um)")
+    axes[0, 1].set_ylabel("frames to focus")
+    legend_below(axes[0, 0], ncol=2)
+    return done(fig)

@@ -129,6 +129,19 @@ def materials(report: Path, _: Path) -> str | None:
     return markdown(keep, [[r[k] if k != "calibration R^2" else f"{r[k]:.4f}" for k in keep] for _, r in m.iterrows()])
 
 
+def autofocus(report: Path, _: Path) -> str | None:
+    """The autofocus study: per search and measure, the frames and the focus error over the start offsets."""
+    a = _csv(report, "autofocus")
+    if a is None:
+        return None
+    rows = []
+    for (method, measure), g in a.groupby(["method", "measure"], sort=True):
+        offsets = ", ".join(f"{x:+.0f}" for x in sorted(g["start offset [um]"]))
+        rows.append([f"`{method}`", f"`{measure}`", offsets, f"{g['frames'].min():.0f}-{g['frames'].max():.0f}",
+                     f"{g['time [s]'].max():.2f} s", f"{g['focus error [um]'].median():.2f} / {g['focus error [um]'].max():.2f} um", "yes" if g["completed"].all() else "no"])
+    return markdown(["search", "focus measure", "start offsets [um]", "frames", "time, longest", "focus error, median / worst", "all completed"], rows)
+
+
 CONVERGENCE_KEYS = [("force_control.max_force_error_uN", "max VBFM error [uN]"), ("force_control.settling_time_s", "force settling [s]"),
                     ("force_control.steady_state_error_pct", "force SSE [%]"), ("hold.max_force_error_uN", "hold VBFM error [uN]"),
                     ("release.release_time_s", "release time [s]"), ("release.drag_um", "drag [um]")]
@@ -327,7 +340,7 @@ def speed_targets(report: Path, benchmarks: Path) -> str | None:
 BLOCKS: dict[str, Callable[[Path, Path], str | None]] = {
     "reproduce": reproduce, "by-rate": by_rate, "gripper-saturation": gripper_saturation, "paper-tables": paper_tables, "calibration": calibration, "materials": materials,
     "convergence": convergence, "physics": physics, "episode": episode, "robustness": robustness, "robustness_effects": robustness_effects, "rankings": rankings,
-    "process": process, "env": env, "tuned_gains": tuned_gains, "speed-targets": speed_targets,
+    "process": process, "env": env, "tuned_gains": tuned_gains, "speed-targets": speed_targets, "autofocus": autofocus,
 }
 
 

@@ -26,7 +26,7 @@ from typing import Any
 
 import pandas as pd
 
-from mvsim.reporting import catalog, comparison, materials, paper, robustness, tuning
+from mvsim.reporting import autofocus, catalog, comparison, materials, paper, robustness, tuning
 from mvsim.reporting import figures as F
 from mvsim.reporting.catalog import Run
 from mvsim.reporting.document import Document, Figure, Heading, Table, Text, table_from_frame
@@ -132,6 +132,8 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
     design = robustness.design(rob)
     mats = materials.materials_table(runs)
     write_csv(mats, out / "materials.csv")
+    focus = autofocus.autofocus_table(runs)
+    write_csv(focus, out / "autofocus.csv")
     rank1, rank4 = robustness.rankings(runs)
     write_csv(rank1, out / "ranking_gripper.csv")
     write_csv(rank4, out / "ranking_force.csv")
@@ -146,6 +148,10 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
          "the relaxed and the instantaneous stiffness), the VBFM error and the force settling. The paper's Eq. 6 assumes a linear elastic object "
          "(object=paper); a hydrogel bead and a cell (standard linear solids, conf/object/) are stiffer at once than relaxed, so a line fitted at the "
          "calibration's rate reads a held squeeze wrong as the stress relaxes.", rel(mats), "materials.csv", 2),
+        ("Autofocus after the zoom (beyond the paper, Sec. 6)", "conf/experiment/autofocus.yaml: the microscope's lens starts with the plane in focus off the "
+         "object's by the offset (the zoomed view's depth of field: 170 um blur by 8.5 px) and searches its focus distance on the frames alone, one frame a lens "
+         "position (mvsim.control.autofocus); the focus error is the true distance of the plane in focus from the object's equator where the search left it.",
+         rel(focus), "autofocus.csv", 3),
         ("Fig. 9: stability of the length measurements", "Standard deviation and range over the repeats of one scene. The paper: the original threshold method "
          "unstable, the new one stable.", rel(stab), "stability.csv", 1),
         ("Robustness: success rate per factor level", "Runs of the robustness study (conf/experiment/robustness.yaml) at each level, over all other factors and "
@@ -178,6 +184,8 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
                 ref = next(iter(materials.series_runs(runs).values())).params["reference_force"]
                 doc.add(Figure("Force control and hold at 30 Hz for each material: the true force and the force VBFM measured from the images. "
                                "The viscoelastic objects' true force drifts while the measured one holds the reference.", F.materials(series, ref)))
+        if title.startswith("Autofocus"):
+            doc.add(Figure("The autofocus study: the focus error each search and focus measure left, and the frames it took, against the start offset.", F.autofocus(df)))
         if title.startswith("Fig. 9"):
             for r in comparison.usable(runs, "stability", "stability"):
                 if r.params["label"] == "stability_microscope" or catalog.paper_scenario(r, ("task", "stability")):

@@ -240,6 +240,8 @@ def episode_metrics(cfg: Config, loop: Loop, completed: bool, failed: str | None
             "force_control": force_metrics(cfg, df, loop, cal, out_dir),
             "hold": M.hold(df) or None,
             "release": M.release(df) or None,
+            # Only a run that focuses has the section: the others' metrics stay as they were.
+            **({"autofocus": M.autofocus(df, cfg.object.position[2]) or None} if cfg.camera.autofocus.method != "none" else {}),
         }
     )
 
@@ -255,7 +257,7 @@ def format_summary(m: dict[str, Any]) -> str:
         return fmt.format(v) if isinstance(v, (int, float)) else str(v)
 
     lines = [f"completed: {f(m['completed'])}" + ("" if m["completed"] else f"  (failed in {m['failed_stage']}: {m['failure']})")]
-    for section in ("gripper_position", "camera_control", "jaw_position", "force_control", "hold", "release"):
+    for section in ("gripper_position", "camera_control", "autofocus", "jaw_position", "force_control", "hold", "release"):
         values = m.get(section)
         if not values:
             continue

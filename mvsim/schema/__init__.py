@@ -9,7 +9,7 @@ imported from here (``from mvsim.schema import Config``); ``fields``,
 """
 
 from mvsim.schema.base import ConfigError, GapMethod, Stage
-from mvsim.schema.camera import CameraConfig, IlluminationConfig, OpticsConfig, SensorConfig, ZoomConfig
+from mvsim.schema.camera import AutofocusConfig, CameraConfig, IlluminationConfig, OpticsConfig, SensorConfig, ZoomConfig
 from mvsim.schema.control import (
     CameraControlConfig,
     ControllerConfig,
@@ -40,4 +40,4 @@ from mvsim.schema.run import (
     VisionConfig,
 )
 
-__all__ = ["ConfigError", "GapMethod", "Stage", "CameraConfig", "IlluminationConfig", "OpticsConfig", "SensorConfig", "ZoomConfig", "ActuatorConfig", "CreepConfig", "GripperConfig", "HysteresisConfig", "PiezoConfig", "AdhesionConfig", "ObjectConfig", "ViscoelasticConfig", "CameraControlConfig", "ControllerConfig", "ControllerStageConfig", "ForceControlConfig", "GainOverrides", "GripperPositionConfig", "HoldConfig", "JawPositionConfig", "PIDGains", "ReleaseConfig", "CalibrationConfig", "Config", "ExposureFaultConfig", "FaultWindowConfig", "FaultsConfig", "PhysicsConfig", "RecordConfig", "SceneConfig", "ShiftFaultConfig", "StabilityConfig", "TaskConfig", "VBFMConfig", "VisionConfig"]
+__all__ = ["ConfigError", "GapMethod", "Stage", "AutofocusConfig", "CameraConfig", "IlluminationConfig", "OpticsConfig", "SensorConfig", "ZoomConfig", "ActuatorConfig", "CreepConfig", "GripperConfig", "HysteresisConfig", "PiezoConfig", "AdhesionConfig", "ObjectConfig", "ViscoelasticConfig", "CameraControlConfig", "ControllerConfig", "ControllerStageConfig", "ForceControlConfig", "GainOverrides", "GripperPositionConfig", "HoldConfig", "JawPositionConfig", "PIDGains", "ReleaseConfig", "CalibrationConfig", "Config", "ExposureFaultConfig", "FaultWindowConfig", "FaultsConfig", "PhysicsConfig", "RecordConfig", "SceneConfig", "ShiftFaultConfig", "StabilityConfig", "TaskConfig", "VBFMConfig", "VisionConfig"]

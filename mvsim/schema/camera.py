@@ -65,6 +65,22 @@ class IlluminationConfig:
 
 
 @dataclass
+class AutofocusConfig:
+    """Passive autofocus after the zoom (:mod:`mvsim.control.autofocus`): the lens' focus distance
+    searched for the frames whose focus measure (:mod:`mvsim.vision.focus`) is largest, one frame
+    a lens position, on the object's region of the first frame. Only with a lens (optics.f_number)."""
+
+    method: str = "none"  # "none", "sweep" or "hill_climb"
+    measure: str = "laplacian"  # "laplacian" (variance of the Laplacian) or "tenengrad"
+    start_offset: float = 0.0  # m: the plane in focus starts this far above (+) or below the object's
+    range: float = 0.3e-3  # m: sweep, the positions span +- this about the start
+    steps: int = 13  # sweep: lens positions
+    step: float = 0.1e-3  # m: hill climb, its first step
+    tolerance: float = 4e-6  # m: hill climb, done once its step is below this
+    max_frames: int = 60  # the search fails after this many frames
+
+
+@dataclass
 class CameraConfig:
     """Virtual top-view pinhole camera (paper Eq. 1, Table 2)."""
 
@@ -79,3 +95,4 @@ class CameraConfig:
     sensor: SensorConfig = field(default_factory=SensorConfig)
     optics: OpticsConfig = field(default_factory=OpticsConfig)
     illumination: IlluminationConfig = field(default_factory=IlluminationConfig)
+    autofocus: AutofocusConfig = field(default_factory=AutofocusConfig)
