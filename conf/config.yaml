@@ -5,6 +5,8 @@ defaults:
   - gripper: default
   - actuator: ideal        # or piezo: realistic piezo stage and jaws (conf/actuator/piezo.yaml)
   - object: paper          # or hydrogel, cell: viscoelastic (conf/object/)
+  - object/motion: static  # or drift, flow, brownian, oscillation: the medium moves it (conf/object/motion/)
+  - medium: air            # or water (conf/medium/)
   - controller/gripper: incremental_pid
   - controller/jaw: p
   - controller/force: positional_pid

@@ -23,7 +23,7 @@ FIXED = ["vbfm.calibration=paper", "hold.duration=0.5"]
 
 def _episode(cfg) -> pd.DataFrame:
     loop = Loop(cfg, vbfm.PAPER, Memory())
-    completed, failed, reason = loop.run(episode_stages())
+    completed, failed, reason = loop.run(episode_stages(), cfg.stop_after)
     assert completed, (failed, reason)
     return to_frame(loop.recorder.records)
 
@@ -53,8 +53,15 @@ def _scrambled_truth(real_truth):
     return truth
 
 
-def test_scrambled_truth_leaves_every_command_and_measurement_unchanged(config, monkeypatch):
-    cfg = config(*FIXED)
+# A drifting object tracked by the Kalman predictor and held by the faces' friction; the lens searched for focus.
+MOVING = ["medium=water", "object/motion=drift", "object.motion.velocity=[1e-4,0.0]", "object.substrate_friction=0", "object.tip_friction=0.3",
+          "gripper_position.predictor=kalman", "stop_after=hold"]
+FOCUSING = ["camera=microscope", "camera.autofocus.method=hill_climb", "camera.autofocus.start_offset=1.1e-4", "stop_after=force_control"]
+
+
+@pytest.mark.parametrize("extra", [[], MOVING, FOCUSING], ids=["paper", "moving", "focusing"])
+def test_scrambled_truth_leaves_every_command_and_measurement_unchanged(config, monkeypatch, extra):
+    cfg = config(*FIXED, *extra)
     ref = _episode(cfg)
     monkeypatch.setattr(Plant, "truth", _scrambled_truth(Plant.truth))
     scrambled = _episode(cfg)

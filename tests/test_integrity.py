@@ -239,9 +239,15 @@ def good_run(tmp_path_factory):
 
 
 def _flip(path: Path) -> None:
-    """Flip bytes in the middle of the file: inside a compressed chunk."""
+    """Flip bytes in the middle of the file's largest chunk (compressed messages; the middle of
+    the file can be the metadata, whose config grows with the schema)."""
+    from mcap.reader import make_reader
+
+    with open(path, "rb") as f:
+        chunks = make_reader(f).get_summary().chunk_indexes
+    biggest = max(chunks, key=lambda c: c.chunk_length)
     data = bytearray(path.read_bytes())
-    mid = len(data) // 2
+    mid = biggest.chunk_start_offset + biggest.chunk_length // 2
     for i in range(mid, mid + 64):
         data[i] ^= 0xFF
     path.write_bytes(bytes(data))

@@ -6,6 +6,7 @@ import pytest
 from mvsim.runner.validate import linear_squeeze_range
 from mvsim.schema import Config, SceneConfig
 from mvsim.schema.seeding import component_rng
+from mvsim.sim.bodies import penetrations
 from mvsim.sim.geometry import aligned_pose, to_world
 from mvsim.sim.plant import Plant, snapshot, substeps_per_period
 from mvsim.sim.softobject import mass, pull_off_force
@@ -431,7 +432,7 @@ def test_a_jaw_never_passes_into_an_object_the_other_jaw_pushes():
     plant = make_plant(c)
     for _ in range(8):  # 8 periods: the jaws travel 400 um each, the squeeze is under way
         plant.step(Command(jaw=-1.5e-3))
-        for name, p, *_ in plant._penetrations(("left", "right", "plunger")):
+        for name, p, *_ in penetrations(plant._shapes, plant._corners, plant._stage_pose, plant._jaw_gap, plant._plunger_pos, plant._centre, plant._radius, ("left", "right", "plunger")):
             contact = plant._contacts[name]
             assert p <= contact.u + 1e-9 or not contact.touching and p <= 0.0, (plant.time, name, p, contact.u)
     assert all(plant.truth().contact)

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from mvsim.schema import ObjectConfig
-from mvsim.sim.softobject import Contact, ContactLaw, Equilibrium, breaks, displacement, settle
+from mvsim.sim.equilibrium import Equilibrium, displacement, held_displacement
+from mvsim.sim.softobject import Contact, ContactLaw, breaks, settle
 
 
 def net_force(terms, d):
@@ -119,3 +120,33 @@ def test_the_step_solve_finds_the_minimum_in_hard_cases():
         for s in (1e-3, 1e-1, 1.0, 10.0):
             for t in np.linspace(0, 2 * np.pi, 12, endpoint=False):
                 assert eq.objective(d[0] + s * math.cos(t), d[1] + s * math.sin(t)) >= e - 1e-9 * max(1.0, abs(e))
+
+
+# -- the jaws' faces' friction (issue 27: what holds a grasped object against a pull along them) ----------
+SQUEEZE = [(2.0, 0.0, 1.0, 3.0, 0.0, 0.0), (2.0, 0.0, -1.0, 3.0, 0.0, 0.0)]  # both jaws 2 um in, faces along x
+
+
+def test_without_face_friction_the_held_step_is_the_free_one():
+    drag = (0.01, 0.5, 0.0)
+    assert held_displacement(SQUEEZE, 0.0, drag, (1.0, 0.0), 0.0, 0.0) == displacement(SQUEEZE, 0.0, drag)
+
+
+def test_a_pull_along_the_faces_below_their_friction_leaves_the_object_stuck():
+    # 0.5 uN along x against a grip of 0.3 x 12 uN: stuck, and across the faces it stays balanced.
+    d = held_displacement(SQUEEZE, 0.0, (0.01, 0.5, 0.0), (1.0, 0.0), 0.0, 3.6)
+    assert d[0] == pytest.approx(0.0, abs=1e-12) and d[1] == pytest.approx(0.0, abs=1e-9)
+    assert displacement(SQUEEZE, 0.0, (0.01, 0.5, 0.0))[0] == pytest.approx(50.0)  # frictionless: it slides out
+
+
+def test_a_pull_past_the_faces_friction_slides_the_object_against_it():
+    # 5 uN along x against a 3.6 uN grip, the fluid's resistance c = 0.01 uN/um: (5 - 3.6) / 0.01 um.
+    d = held_displacement(SQUEEZE, 0.0, (0.01, 5.0, 0.0), (1.0, 0.0), 0.0, 3.6)
+    assert d[0] == pytest.approx(140.0, rel=1e-9) and d[1] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_faces_that_move_along_themselves_carry_a_stuck_object_against_the_substrate():
+    # The stage moves the jaws 0.4 um along x; the substrate's 2 uN of friction is below the 3.6 uN grip.
+    d = held_displacement(SQUEEZE, 2.0, None, (1.0, 0.0), 0.4, 3.6)
+    assert d[0] == pytest.approx(0.4, rel=1e-12) and d[1] == pytest.approx(0.0, abs=1e-9)
+    # A weaker grip lets the substrate hold it back: the faces slide past it.
+    assert held_displacement(SQUEEZE, 2.0, None, (1.0, 0.0), 0.4, 1.0)[0] == pytest.approx(0.0, abs=1e-9)

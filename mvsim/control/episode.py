@@ -56,7 +56,7 @@ class Loop:
         self.progress = progress  # a tasks.Progress: how far the run has got, and who watches it
         self.hz = cfg.sample_hz
         self.period = 1.0 / cfg.sample_hz
-        self.plant = Plant(cfg.gripper, cfg.object, cfg.sample_hz, cfg.physics.max_step, component_rng(cfg.seed, "plant"))
+        self.plant = Plant(cfg.gripper, cfg.object, cfg.sample_hz, cfg.physics.max_step, component_rng(cfg.seed, "plant"), cfg.medium, component_rng(cfg.seed, "medium"))
         self.before, self.after = Camera.views(cfg.camera, plane_z(cfg.gripper))
         offset = cfg.camera.autofocus.start_offset
         if offset:
@@ -79,6 +79,8 @@ class Loop:
         self.object_length: float | None = None  # m
         self.length_measurements = 0
         self.force_controller: Controller | None = None
+        self.follow: tuple[float, float] | None = None  # m/s, world: the tracked object's velocity the stage keeps until the grasp
+        self.camera_shift = (0.0, 0.0)  # m: how far camera tracking has carried the camera (camera_control.tracking)
         self.stage_times: dict[str, dict[str, float]] = {}
 
     def run(self, stages: list["StageBase"], stop_after: Stage | None = None) -> tuple[bool, str | None, str | None]:
@@ -126,6 +128,11 @@ class Loop:
                 # The vision holds the gripper axis while the stage does not turn (vision.axis_frames).
                 self.vision.held_axis.forget()
             self.plant.step(step.command)
+            if self.follow is not None and self.cfg.camera_control.tracking:
+                # Camera tracking: the camera moves with the followed object over the period.
+                dx, dy = self.follow[0] * self.period, self.follow[1] * self.period
+                self.camera_shift = (self.camera_shift[0] + dx, self.camera_shift[1] + dy)
+                self.camera = self.camera.moved(dx, dy)
             if step.done:
                 return
 

@@ -212,6 +212,28 @@ def release(df: pd.DataFrame) -> dict[str, Any]:
     }
 
 
+def tracking(df: pd.DataFrame) -> dict[str, Any]:
+    """A moving object's grasp: whether the hold ended with both jaws on it, the true tips-to-object
+    distance while the stage followed it (camera control and jaw position up to the first touch; RMS
+    and largest, um), the true force at the first touch and how far the object went before it, um."""
+    if df.empty or "true.contact_left" not in df:
+        return {}
+    touching = df["true.contact_left"].to_numpy(bool) | df["true.contact_right"].to_numpy(bool)
+    first = int(np.argmax(touching)) if touching.any() else len(df)
+    before = df.iloc[:first]
+    follow = before[before["stage"].isin(["camera_control", "jaw_position"])]
+    d = np.hypot(follow["true.error_x"].to_numpy(), follow["true.error_y"].to_numpy()) if not follow.empty else np.array([])
+    hold = stage_rows(df, "hold")
+    xy = df[["true.object_x", "true.object_y"]].to_numpy()
+    return {
+        "grasped": bool(not hold.empty and hold["true.contact_left"].iloc[-1] and hold["true.contact_right"].iloc[-1]),
+        "following_error_rms_um": float(np.sqrt(np.mean(d * d))) * UM if d.size else None,
+        "following_error_max_um": float(d.max()) * UM if d.size else None,
+        "first_touch_force_uN": float(df["true.contact_force"].iloc[first]) * UN if first < len(df) else None,
+        "travel_before_touch_um": float(np.hypot(*(xy[min(first, len(df) - 1)] - xy[0]))) * UM,
+    }
+
+
 def autofocus(df: pd.DataFrame, object_z: float) -> dict[str, Any]:
     """The focus search after the zoom: its frames and time (from the zoom's end to the frame it
     ended on), the true distance of the plane in focus from the object's height (``object_z``, m)

@@ -15,6 +15,7 @@ import numpy as np
 from mvsim.control.autofocus import SEARCHES
 from mvsim.control.controllers import Controller, make_controller
 from mvsim.control.episode import STOP, Loop, StageBase, StageFailure, Step
+from mvsim.control.tracking import ConstantVelocity
 from mvsim.imaging.camera import Camera
 from mvsim.schema import Stage
 from mvsim.sim.state import Command
@@ -28,6 +29,14 @@ APPROACH_PERIODS = 1.25
 
 def _components(prefix: str, c: Controller) -> dict[str, float]:
     return {f"{prefix}_p": c.components.p, f"{prefix}_i": c.components.i, f"{prefix}_d": c.components.d, f"{prefix}_u": c.output}
+
+
+def follow(loop: Loop, command: Command = STOP) -> Command:
+    """``command`` with the stage moving at the tracked object's velocity (``loop.follow``, world m/s),
+    from the end of gripper positioning until the jaws touch it: the tips keep up with a moving object."""
+    if loop.follow is None:
+        return command
+    return replace(command, vx=command.vx + loop.follow[0], vy=command.vy + loop.follow[1])
 
 
 class _Settle:
@@ -96,6 +105,7 @@ class GripperPosition(StageBase):
         self.settle = _Settle(cfg.gripper_position.settle_time, loop.period)
         self.seen = np.zeros(4)  # sums of the object's image u, v and area over this camera's frames, and their count
         self.seen_camera: Camera | None = None
+        self.tracker: ConstantVelocity | None = None  # gripper_position.predictor=kalman: the object's image motion
 
     def step(self, loop: Loop, frame: np.ndarray) -> Step:
         cfg, cam, vision = loop.cfg, loop.frame_camera, loop.vision
@@ -107,8 +117,18 @@ class GripperPosition(StageBase):
         # over this camera's frames, which averages the pixel noise out (the tips move and cannot be).
         if cam != self.seen_camera:
             self.seen, self.seen_camera = np.zeros(4), cam
+            p = cfg.gripper_position
+            if p.predictor == "kalman":
+                self.tracker = ConstantVelocity(p.acceleration_noise / res, p.measurement_noise)
         self.seen += (*view.to_image(ou, ov), area, 1.0)
         mu, mv, area = (float(x) for x in self.seen[:3] / self.seen[3])
+        feed = (0.0, 0.0)  # m/s, world: the object's velocity, fed forward
+        if self.tracker is not None:
+            # A moving object: the filtered position now and its velocity, which the tips take on as well.
+            t = loop.plant.time
+            self.tracker.update(view.to_image(ou, ov), t)
+            (mu, mv), (vu, vv) = self.tracker.predict(t)
+            feed = (vu * res, -vv * res)
         ou, ov = view.to_view(mu, mv)
         jaws = vision.find_jaws(view.frame, lv, cam)
         tu, tv = jaws.tips_centre(cfg.gripper.tip_length / res)
@@ -122,7 +142,7 @@ class GripperPosition(StageBase):
         # The command back in the image's axes (the view is the image turned by the axis' angle), then
         # in the stage's: world x along u, y against v.
         c, s = math.cos(view.angle), math.sin(view.angle)
-        vx, vy = va * c + vc * s, -(va * s - vc * c)
+        vx, vy = va * c + vc * s + feed[0], -(va * s - vc * c) + feed[1]
         (ou, ov), (tu, tv) = view.to_image(ou, ov), view.to_image(tu, tv)
         eu, ev = ou - tu, ov - tv
         ex, ey = eu * res, -ev * res
@@ -130,7 +150,9 @@ class GripperPosition(StageBase):
         done = self.settle.update(max(abs(eu), abs(ev)) <= band)
         measured = {"object_u": ou, "object_v": ov, "tips_u": tu, "tips_v": tv, "error_u_px": eu, "error_v_px": ev, "error_x": ex, "error_y": ey, "axis_angle": view.angle}
         controller = {**_components("x", self.cx), **_components("y", self.cy)}
-        return Step(STOP if done else Command(vx=vx, vy=vy), done, measured, controller)
+        if done and self.tracker is not None:
+            loop.follow = feed
+        return Step(follow(loop) if done else Command(vx=vx, vy=vy), done, measured, controller)
 
 
 class CameraControl(StageBase):
@@ -152,13 +174,15 @@ class CameraControl(StageBase):
         b, a = loop.before, loop.after
         focus = b.focus_distance + f * (a.focus_distance - b.focus_distance)
         loop.camera = b.zoomed(b.focal_length + f * (a.focal_length - b.focal_length), b.depth + f * (a.depth - b.depth), focus)
+        if loop.camera_shift != (0.0, 0.0):
+            loop.camera = loop.camera.moved(*loop.camera_shift)  # camera tracking has carried it
         measured = {"focal_length": loop.camera.focal_length}
         if done and loop.cfg.camera.autofocus.method != "none":
             self.focus = Autofocus(loop)
             measured["focal_plane_start_z"] = loop.camera.focal_plane_z
             measured.update(self.focus.next_lens(loop))
             done = False
-        return Step(STOP, done, measured)
+        return Step(follow(loop), done, measured)
 
 
 class Autofocus:
@@ -188,7 +212,7 @@ class Autofocus:
         value = focus_measure(frame, self.p.measure, self.region)
         self.lens, done = self.search.next(value)
         measured = {"focus_measure": value, "focus_distance": loop.frame_camera.focus_distance, **self.next_lens(loop)}
-        return Step(STOP, done, measured)
+        return Step(follow(loop), done, measured)
 
 
 def _features(view: View, gap: Gap) -> dict[str, Any]:
@@ -254,7 +278,7 @@ class JawPosition(StageBase):
             loop.length_measurements += 1
             loop.object_length = float(np.mean(self.lengths))
             if len(self.lengths) < wanted:
-                return Step(STOP, False, {"object_length": loop.object_length}, _components("jaw", self.ctrl))
+                return Step(follow(loop), False, {"object_length": loop.object_length}, _components("jaw", self.ctrl))
         gap = vision.gap(frame, cam, jaws, lv)
         g2 = gap.gap * res
         g1 = 0.5 * (g2 - loop.object_length)
@@ -262,18 +286,20 @@ class JawPosition(StageBase):
                     **_features(view, gap), "object_ends_px": self.ends_px}
         if self.two_state:
             if g1 <= 0.0:
+                loop.follow = None
                 return Step(STOP, True, measured)
             v = cfg.jaw_position.fast_velocity if g1 > cfg.jaw_position.slow_gap else cfg.jaw_position.slow_velocity
-            return Step(Command(jaw=-v), False, measured)
+            return Step(follow(loop, Command(jaw=-v)), False, measured)
         # Each jaw's gap to the object's end it faces (the object stays put until a jaw touches it).
         near = min(self.ends[0] - gap.faces[0], gap.faces[1] - self.ends[1]) * res
         measured["near_gap"] = near
         # The images show contact, or the nearer gap has closed (a blurred, noisy view may never read
         # the last fraction of a pixel of background).
         if any(gap.contact) or near <= (cfg.jaw_position.end_gap if self._end_gap is None else self._end_gap):
+            loop.follow = None  # held from here: the stage stops
             return Step(STOP, True, measured, _components("jaw", self.ctrl))
         u = self.ctrl.update(near - self.target)
-        return Step(Command(jaw=-u), False, measured, _components("jaw", self.ctrl))
+        return Step(follow(loop, Command(jaw=-u)), False, measured, _components("jaw", self.ctrl))
 
 
 class _ForceLoop(StageBase):

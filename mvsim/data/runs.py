@@ -186,6 +186,11 @@ def _plain_merge(data: dict) -> dict | None:
     return out if visit(data, out, "") else None
 
 
+# Sections added after runs were first written: a run from before has none and ran as their defaults
+# do (medium: air, the paper's setting), which is what the merge below gives it.
+_ADDED_SECTIONS = ("medium",)
+
+
 def _load_config(run_dir: Path) -> tuple[dict | None, DictConfig | None, str | None]:
     """The run's config as plain containers, the DictConfig if it had to be built to judge it, and what is wrong."""
     path = run_dir / ".hydra" / "config.yaml"
@@ -200,7 +205,7 @@ def _load_config(run_dir: Path) -> tuple[dict | None, DictConfig | None, str | N
     schema = _schema()
     # Every section must be there (a truncated file lacks some); a top-level value added since the run
     # was written takes its default.
-    missing = [k for k in schema if k not in data and k not in rundir.DIRECTORY_KEYS and isinstance(schema._get_node(k), DictConfig)]
+    missing = [k for k in schema if k not in data and k not in rundir.DIRECTORY_KEYS and k not in _ADDED_SECTIONS and isinstance(schema._get_node(k), DictConfig)]
     if missing:
         return None, None, f"broken .hydra/config.yaml (no {', '.join(missing[:3])}{' ...' if len(missing) > 3 else ''})"
     plain = _plain_merge(data)

@@ -68,6 +68,11 @@ class Camera:
             wavelength=float(cfg.optics.wavelength),
         )
 
+    def moved(self, dx: float, dy: float) -> "Camera":
+        """The camera carried by (dx, dy) m in the world plane (camera tracking), looking as before."""
+        x, y, z = self.position
+        return replace(self, position=(x + dx, y + dy, z))
+
     def zoomed(self, focal_length: float, distance: float, focus_distance: float | None = None) -> "Camera":
         """The camera after camera control: new f, Zc = ``distance`` (m) and the lens focused at
         ``focus_distance`` (m; None = on the same world height as before)."""

@@ -348,3 +348,22 @@ def autofocus(table: pd.DataFrame):
     axes[0, 1].set_ylabel("frames to focus")
     legend_below(axes[0, 0], ncol=2)
     return done(fig)
+
+
+# -- moving objects ----------------------------------------------------------------------------------
+def moving(table: pd.DataFrame):
+    """The moving-object study: the following error and the grasp against the flow's speed, per aim."""
+    fig, axes = _fig(1, 2, height=2.8)
+    for (predictor, tracking), rows in table.groupby(["predictor", "camera tracking"]):
+        label = f"{predictor}{', camera tracking' if tracking else ''}"
+        x = rows["speed [um/s]"]
+        axes[0, 0].plot(x, rows["following error RMS [um]"], "o-", ms=3, label=label)
+        axes[0, 1].plot(x, rows["grasped"].astype(float), "o-", ms=3, label=label)
+    for ax in axes[0]:
+        ax.set_xscale("log")
+        ax.set_xlabel("flow speed on the centre line (um/s)")
+    axes[0, 0].set_yscale("log")
+    axes[0, 0].set_ylabel("following error, RMS (um)")
+    axes[0, 1].set_ylabel("grasped (1) or not (0)")
+    legend_below(axes[0, 0], ncol=3)
+    return done(fig)

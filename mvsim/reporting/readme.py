@@ -142,6 +142,19 @@ def autofocus(report: Path, _: Path) -> str | None:
     return markdown(["search", "focus measure", "start offsets [um]", "frames", "time, longest", "focus error, median / worst", "all completed"], rows)
 
 
+def moving(report: Path, _: Path) -> str | None:
+    """The moving-object study: per way of aiming and speed, the grasp and the following error."""
+    t = _csv(report, "moving")
+    if t is None:
+        return None
+    rows = []
+    for _, r in t.iterrows():
+        aim = f"`{r['predictor']}`" + (", camera tracking" if r["camera tracking"] else "")
+        err = "-" if pd.isna(r["following error RMS [um]"]) else f"{r['following error RMS [um]']:.3g} um"
+        rows.append([aim, f"{r['speed [um/s]']:.0f}", "yes" if r["grasped"] else "no", err, "" if pd.isna(r["failed"]) else r["failed"]])
+    return markdown(["aim", "flow speed [um/s]", "grasped", "following error, RMS", "failed with"], rows)
+
+
 CONVERGENCE_KEYS = [("force_control.max_force_error_uN", "max VBFM error [uN]"), ("force_control.settling_time_s", "force settling [s]"),
                     ("force_control.steady_state_error_pct", "force SSE [%]"), ("hold.max_force_error_uN", "hold VBFM error [uN]"),
                     ("release.release_time_s", "release time [s]"), ("release.drag_um", "drag [um]")]
@@ -340,7 +353,7 @@ def speed_targets(report: Path, benchmarks: Path) -> str | None:
 BLOCKS: dict[str, Callable[[Path, Path], str | None]] = {
     "reproduce": reproduce, "by-rate": by_rate, "gripper-saturation": gripper_saturation, "paper-tables": paper_tables, "calibration": calibration, "materials": materials,
     "convergence": convergence, "physics": physics, "episode": episode, "robustness": robustness, "robustness_effects": robustness_effects, "rankings": rankings,
-    "process": process, "env": env, "tuned_gains": tuned_gains, "speed-targets": speed_targets, "autofocus": autofocus,
+    "process": process, "env": env, "tuned_gains": tuned_gains, "speed-targets": speed_targets, "autofocus": autofocus, "moving": moving,
 }
 
 

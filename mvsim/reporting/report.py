@@ -26,7 +26,7 @@ from typing import Any
 
 import pandas as pd
 
-from mvsim.reporting import autofocus, catalog, comparison, materials, paper, robustness, tuning
+from mvsim.reporting import autofocus, catalog, comparison, materials, moving, paper, robustness, tuning
 from mvsim.reporting import figures as F
 from mvsim.reporting.catalog import Run
 from mvsim.reporting.document import Document, Figure, Heading, Table, Text, table_from_frame
@@ -134,6 +134,8 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
     write_csv(mats, out / "materials.csv")
     focus = autofocus.autofocus_table(runs)
     write_csv(focus, out / "autofocus.csv")
+    flow = moving.moving_table(runs)
+    write_csv(flow, out / "moving.csv")
     rank1, rank4 = robustness.rankings(runs)
     write_csv(rank1, out / "ranking_gripper.csv")
     write_csv(rank4, out / "ranking_force.csv")
@@ -148,6 +150,10 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
          "the relaxed and the instantaneous stiffness), the VBFM error and the force settling. The paper's Eq. 6 assumes a linear elastic object "
          "(object=paper); a hydrogel bead and a cell (standard linear solids, conf/object/) are stiffer at once than relaxed, so a line fitted at the "
          "calibration's rate reads a held squeeze wrong as the stress relaxes.", rel(mats), "materials.csv", 2),
+        ("Moving objects: grasping in a flow (beyond the paper, Sec. 5-6)", "conf/experiment/moving.yaml: a floating object in water carried along a channel's "
+         "centre line (Poiseuille) at each speed; the stage aims at the mean of its measured positions (the paper's still object) or at a constant-velocity "
+         "Kalman filter's estimate and follows its velocity until the jaws touch, with or without the camera moving along; the jaws' faces' friction (0.3) "
+         "holds it. The following error is the true tips-to-object distance from the alignment to the first touch.", rel(flow), "moving.csv", 3),
         ("Autofocus after the zoom (beyond the paper, Sec. 6)", "conf/experiment/autofocus.yaml: the microscope's lens starts with the plane in focus off the "
          "object's by the offset (the zoomed view's depth of field: 170 um blur by 8.5 px) and searches its focus distance on the frames alone, one frame a lens "
          "position (mvsim.control.autofocus); the focus error is the true distance of the plane in focus from the object's equator where the search left it.",
@@ -184,6 +190,8 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
                 ref = next(iter(materials.series_runs(runs).values())).params["reference_force"]
                 doc.add(Figure("Force control and hold at 30 Hz for each material: the true force and the force VBFM measured from the images. "
                                "The viscoelastic objects' true force drifts while the measured one holds the reference.", F.materials(series, ref)))
+        if title.startswith("Moving objects"):
+            doc.add(Figure("The moving-object study: the following error and the grasp against the flow's speed, for each way of aiming.", F.moving(df)))
         if title.startswith("Autofocus"):
             doc.add(Figure("The autofocus study: the focus error each search and focus measure left, and the frames it took, against the start offset.", F.autofocus(df)))
         if title.startswith("Fig. 9"):

@@ -23,7 +23,7 @@ def register_configs() -> None:
     # Each group's schema is the whole schema's node (typed as its dataclass): building each
     # dataclass's node again cost 0.15 s of every command.
     tree = cs.load("mvsim_schema.yaml").node
-    for group, part in (("camera", tree.camera), ("gripper", tree.gripper), ("object", tree.object), ("task", tree.task)):
+    for group, part in (("camera", tree.camera), ("gripper", tree.gripper), ("object", tree.object), ("object/motion", tree.object.motion), ("medium", tree.medium), ("task", tree.task)):
         cs.store(group=group, name="schema", node=part)
     for stage in ("gripper", "jaw", "force"):
         cs.store(group=f"controller/{stage}", name="schema", node=tree.controller[stage])

@@ -23,7 +23,7 @@ from mvsim.schema.control import (
     ReleaseConfig,
 )
 from mvsim.schema.gripper import ActuatorConfig, CreepConfig, GripperConfig, HysteresisConfig, PiezoConfig
-from mvsim.schema.material import AdhesionConfig, ObjectConfig, ViscoelasticConfig
+from mvsim.schema.material import AdhesionConfig, MediumConfig, MotionConfig, ObjectConfig, ViscoelasticConfig
 from mvsim.schema.run import (
     CalibrationConfig,
     Config,
@@ -40,4 +40,4 @@ from mvsim.schema.run import (
     VisionConfig,
 )
 
-__all__ = ["ConfigError", "GapMethod", "Stage", "AutofocusConfig", "CameraConfig", "IlluminationConfig", "OpticsConfig", "SensorConfig", "ZoomConfig", "ActuatorConfig", "CreepConfig", "GripperConfig", "HysteresisConfig", "PiezoConfig", "AdhesionConfig", "ObjectConfig", "ViscoelasticConfig", "CameraControlConfig", "ControllerConfig", "ControllerStageConfig", "ForceControlConfig", "GainOverrides", "GripperPositionConfig", "HoldConfig", "JawPositionConfig", "PIDGains", "ReleaseConfig", "CalibrationConfig", "Config", "ExposureFaultConfig", "FaultWindowConfig", "FaultsConfig", "PhysicsConfig", "RecordConfig", "SceneConfig", "ShiftFaultConfig", "StabilityConfig", "TaskConfig", "VBFMConfig", "VisionConfig"]
+__all__ = ["ConfigError", "GapMethod", "Stage", "AutofocusConfig", "CameraConfig", "IlluminationConfig", "OpticsConfig", "SensorConfig", "ZoomConfig", "ActuatorConfig", "CreepConfig", "GripperConfig", "HysteresisConfig", "PiezoConfig", "AdhesionConfig", "MediumConfig", "MotionConfig", "ObjectConfig", "ViscoelasticConfig", "CameraControlConfig", "ControllerConfig", "ControllerStageConfig", "ForceControlConfig", "GainOverrides", "GripperPositionConfig", "HoldConfig", "JawPositionConfig", "PIDGains", "ReleaseConfig", "CalibrationConfig", "Config", "ExposureFaultConfig", "FaultWindowConfig", "FaultsConfig", "PhysicsConfig", "RecordConfig", "SceneConfig", "ShiftFaultConfig", "StabilityConfig", "TaskConfig", "VBFMConfig", "VisionConfig"]

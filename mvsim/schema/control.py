@@ -54,6 +54,12 @@ class GripperPositionConfig:
     settle_time: float = 0.2  # s
     clearance: float = 50e-6  # m, kept between the tips and the object while approaching
     timeout: float = 5.0  # s
+    # What the stage aims at (mvsim/control/tracking.py): ``mean``, the mean of the object's measured
+    # positions (it lies still: the mean averages the pixel noise out); ``kalman``, a constant-velocity
+    # Kalman filter's prediction of where it will be when the command has acted, and its velocity fed forward.
+    predictor: str = "mean"
+    acceleration_noise: float = 1e-3  # m/s^2: kalman, the white acceleration the object's motion may have
+    measurement_noise: float = 0.1  # px: kalman, the vision's position noise (standard deviation)
 
 
 @dataclass
@@ -61,6 +67,10 @@ class CameraControlConfig:
     """Stage 2: zoom to camera.zoom (paper Sec. 3.3)."""
 
     duration: float = 0.2  # s, focal length and camera z move linearly over it
+    # Keep a moving object in view: while the stage follows the tracked object (gripper_position.predictor=
+    # kalman, until the jaws touch it), the camera moves with it at the same velocity (with the mean
+    # predictor nothing is followed, and the camera stays).
+    tracking: bool = False
 
 
 @dataclass

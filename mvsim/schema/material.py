@@ -38,6 +38,37 @@ class ViscoelasticConfig:
 
 
 @dataclass
+class MediumConfig:
+    """The fluid the object is in (conf/medium/): its drag, its thermal agitation, and how much
+    of the work of adhesion is left in it."""
+
+    name: str = "air"
+    viscosity: float = 1.81e-5  # Pa s: air at 20 C
+    temperature: float = 293.15  # K
+    # The work of adhesion in this medium over the object's (object.adhesion.work, in air). Immersed,
+    # van der Waals attraction falls with the Hamaker constant, about tenfold in water for most
+    # solids (Israelachvili, Intermolecular and Surface Forces, 3rd ed. 2011, ch. 13), and no
+    # capillary bridge forms.
+    adhesion_factor: float = 1.0
+
+
+@dataclass
+class MotionConfig:
+    """How the medium moves the object (mvsim/sim/medium.py: Stokes drag toward the medium's
+    velocity, against the substrate's friction): presets in conf/object/motion/."""
+
+    model: str = "static"  # static, drift, flow or oscillation: the medium's velocity field
+    velocity: List[float] = field(default_factory=lambda: [0.0, 0.0])  # m/s, drift: world (x, y)
+    max_velocity: float = 0.0  # m/s, flow: along +x on the channel's centre line (Poiseuille)
+    channel_centre: float = -0.2e-3  # m, flow: world y of the centre line
+    channel_width: float = 2e-3  # m, flow: across the channel
+    amplitude: float = 0.0  # m, oscillation: of the medium's displacement
+    frequency: float = 0.0  # Hz, oscillation
+    direction: float = 0.0  # rad, oscillation: from world x
+    thermal: bool = False  # Brownian agitation at the medium's temperature (Stokes-Einstein)
+
+
+@dataclass
 class ObjectConfig:
     """Soft object: a massless viscoelastic disc on the substrate (mvsim/sim/softobject.py)."""
 
@@ -51,4 +82,8 @@ class ObjectConfig:
     relaxation_time: float = 0.5e-3
     viscoelastic: ViscoelasticConfig = field(default_factory=ViscoelasticConfig)
     substrate_friction: float = 2e-6  # N, Coulomb friction that keeps it in place
+    # Coulomb coefficient between a jaw's face and the object (0: frictionless faces, the paper's model):
+    # what holds a grasped object against a pull along the faces (a flow, a transport along the axis).
+    tip_friction: float = 0.0
     adhesion: AdhesionConfig = field(default_factory=AdhesionConfig)
+    motion: MotionConfig = field(default_factory=MotionConfig)

@@ -9,7 +9,7 @@ from mvsim.schema.base import GapMethod, Stage
 from mvsim.schema.camera import CameraConfig
 from mvsim.schema.control import CameraControlConfig, ControllerConfig, ForceControlConfig, GripperPositionConfig, HoldConfig, JawPositionConfig, ReleaseConfig
 from mvsim.schema.gripper import GripperConfig
-from mvsim.schema.material import ObjectConfig
+from mvsim.schema.material import MediumConfig, ObjectConfig
 
 
 @dataclass
@@ -129,6 +129,7 @@ class Config:
     camera: CameraConfig = field(default_factory=CameraConfig)
     gripper: GripperConfig = field(default_factory=GripperConfig)
     object: ObjectConfig = field(default_factory=ObjectConfig)
+    medium: MediumConfig = field(default_factory=MediumConfig)
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     task: TaskConfig = field(default_factory=TaskConfig)
     scene: SceneConfig = field(default_factory=SceneConfig)

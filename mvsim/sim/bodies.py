@@ -29,6 +29,15 @@ def body_origins(x: float, y: float, angle: float, jaw_gap: float, plunger: floa
     return ((x, y), (x - s * jaw_gap, y + c * jaw_gap), (x + s * jaw_gap, y - c * jaw_gap), (x + c * plunger, y + s * plunger))
 
 
+def carried(before: tuple[float, float, float], after: tuple[float, float, float], point: tuple[float, float]) -> tuple[float, float]:
+    """How far the stage's material point at ``point`` moves when the stage goes from pose
+    ``before`` to ``after`` (x, y, angle): turned about the stage and carried with it."""
+    (ox, oy, th0), (bx, by, th) = before, after
+    c, s = math.cos(th - th0), math.sin(th - th0)
+    rx, ry = point[0] - ox, point[1] - oy
+    return c * rx - s * ry + bx - point[0], s * rx + c * ry + by - point[1]
+
+
 def distance_outside(px: float, py: float, poly: list[tuple[float, float]]) -> float:
     """Distance from a point to a convex polygon, 0 inside it."""
     n = len(poly)
@@ -42,3 +51,32 @@ def distance_outside(px: float, py: float, poly: list[tuple[float, float]]) -> f
         t = min(max(((px - ax) * ex + (py - ay) * ey) / (ex * ex + ey * ey), 0.0), 1.0)
         best = min(best, math.hypot(px - ax - t * ex, py - ay - t * ey))
     return 0.0 if inside else best
+
+
+_ON_CORNER = 1e-6  # internal length (1 pm): a closest point this near a part's corner is on its edge
+
+
+def penetrations(shapes: dict, corners: dict, stage: tuple[float, float, float], jaw_gap: float, plunger: float,
+                 centre: tuple[float, float], radius: float, names: tuple[str, ...]) -> list[tuple[str, float, float, float, bool]]:
+    """For each part in ``names``: how deep the undeformed disc (``centre``, ``radius``) reaches into
+    it (negative: apart), the normal from the part towards the centre (world), and whether it meets a
+    corner of the part (an edge, seen from above) rather than a face: each part's pymunk shape
+    (``shapes``, its vertices ``corners``) queried in its own frame, the stage at pose ``stage``.
+    Internal units (the plant's)."""
+    bx, by, th = stage
+    c, s = math.cos(th), math.sin(th)
+    cx, cy = centre
+    out = []
+    for name in names:
+        if name == "plunger":
+            ox, oy = bx + c * plunger, by + s * plunger
+        else:
+            off = jaw_gap if name == "left" else -jaw_gap
+            ox, oy = bx - s * off, by + c * off
+        dx, dy = cx - ox, cy - oy
+        q = shapes[name].point_query((c * dx + s * dy, -s * dx + c * dy))
+        gx, gy = q.gradient
+        px, py = q.point
+        edge = any(abs(px - vx) < _ON_CORNER and abs(py - vy) < _ON_CORNER for vx, vy in corners[name])
+        out.append((name, radius - q.distance, c * gx - s * gy, s * gx + c * gy, edge))
+    return out

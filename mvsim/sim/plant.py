@@ -20,9 +20,12 @@ Model
   optional Maxwell arm, adhesion with a JKR/DMT pull-off and a cohesive
   zone, and Coulomb friction to the substrate; every physics step solves its
   equilibrium exactly (implicit in the dashpots, exact in the arm).
+- Medium: a moving fluid pulls the object by Stokes' drag and agitates it
+  thermally (:mod:`mvsim.sim.medium`), in the same equilibrium as the
+  contacts and friction; it scales the work of adhesion.
 - Time: ``substeps`` fixed physics steps per control period. A period in
-  which no part can reach the object and the object is at rest and
-  unbonded is advanced at once: nothing in it could change.
+  which no part can reach the object, the object is at rest and unbonded
+  and no medium moves it is advanced at once: nothing in it could change.
 """
 
 from __future__ import annotations
@@ -32,54 +35,31 @@ import math
 import numpy as np
 import pymunk
 
-from mvsim.schema import GripperConfig, ObjectConfig, SceneConfig
+from mvsim.schema import GripperConfig, MediumConfig, ObjectConfig, SceneConfig
 from mvsim.sim.actuators import make_axes
-from mvsim.sim.bodies import body_origins, distance_outside, gripper_body_parts
+from mvsim.sim.bodies import body_origins, carried, distance_outside, gripper_body_parts, penetrations
 from mvsim.sim.geometry import GripperPose, disc_outline, tips_centre, world_scene
+from mvsim.sim.medium import Medium, moves
 from mvsim.sim.scene import Scene
-from mvsim.sim.softobject import REST, Contact, ContactLaw, breaks, displacement, pull_off_force, settle
+from mvsim.sim.equilibrium import displacement, held_displacement
+from mvsim.sim.softobject import REST, Contact, ContactLaw, breaks, pull_off_force, settle
 from mvsim.sim.state import Command, GroundTruth
 
 # Internal units, in SI.
 LENGTH = 1e-6  # m
-
-
 TIME = 1e-3  # s
-
-
 MASS = 1e-6  # kg
-
-
 FORCE = MASS * LENGTH / TIME**2  # 1e-6 N
-
-
 VELOCITY = LENGTH / TIME  # 1e-3 m/s
-
-
 STIFFNESS = FORCE / LENGTH  # 1 N/m
-
-
 _SIDES = ("left", "right")
-
-
 _PARTS = ("left", "right", "plunger")  # the moving bodies, each one contact with the object
-
-
 _NO_FORCE = (0.0, 0.0)
-
-
 _LENGTH_VERTICES = 360  # outline vertices for the true length along the squeeze axis
-
-
 # Internal length: a part this much further from the object than it can travel in a period cannot
 # touch it in that period (the object's extent and the parts' travel are bounded on their own).
 _REACH_MARGIN = 1.0
-
-
 _FAR = -1e30  # internal length: the penetration of a part out of reach
-
-
-_ON_CORNER = 1e-6  # internal length (1 pm): a closest point this near a part's corner is on its edge
 
 
 def substeps_per_period(sample_hz: float, max_step: float) -> int:
@@ -100,9 +80,14 @@ class Plant:
         Largest physics step, s.
     rng : numpy.random.Generator
         The plant's own generator (tip-to-tip adhesion variation).
+    medium : MediumConfig, optional
+        The fluid (air when None); with ``obj.motion`` it moves the object.
+    medium_rng : numpy.random.Generator, optional
+        The medium's own generator (thermal agitation, ``obj.motion.thermal``).
     """
 
-    def __init__(self, gripper: GripperConfig, obj: ObjectConfig, sample_hz: float, max_step: float, rng: np.random.Generator):
+    def __init__(self, gripper: GripperConfig, obj: ObjectConfig, sample_hz: float, max_step: float, rng: np.random.Generator,
+                 medium: MediumConfig | None = None, medium_rng: np.random.Generator | None = None):
         self.g = gripper
         self.obj = obj
         self.substeps = substeps_per_period(sample_hz, max_step)
@@ -132,12 +117,15 @@ class Plant:
         self._centre = (obj.position[0] / LENGTH, obj.position[1] / LENGTH)
         self._outline: tuple[tuple, np.ndarray] | None = None  # the last outline built, and for which state
         self._friction = obj.substrate_friction / FORCE
+        self._tip_friction = float(obj.tip_friction)  # Coulomb coefficient at the jaws' faces
         self._law = ContactLaw.of(obj, STIFFNESS, TIME).step(self._dt)
         self._range = obj.adhesion.range / LENGTH
+        medium = medium or MediumConfig()
+        self._medium = Medium(obj.motion, medium, obj.diameter / 2.0, self.dt, medium_rng or np.random.default_rng(0)) if moves(obj.motion) else None
         spread = rng.uniform(-obj.adhesion.variation, obj.adhesion.variation, size=2)
         # N, each tip's pull-off on its face and on an edge (the plunger does not adhere: issue #22's model).
-        self.pull_off = {side: float(pull_off_force(obj) * (1.0 + s)) for side, s in zip(_SIDES, spread)}
-        edge = {side: float(pull_off_force(obj, edge=True) * (1.0 + s)) for side, s in zip(_SIDES, spread)}
+        self.pull_off = {side: float(pull_off_force(obj) * medium.adhesion_factor * (1.0 + s)) for side, s in zip(_SIDES, spread)}
+        edge = {side: float(pull_off_force(obj, edge=True) * medium.adhesion_factor * (1.0 + s)) for side, s in zip(_SIDES, spread)}
         self._contacts = {name: Contact(self.pull_off.get(name, 0.0) / FORCE, edge.get(name, 0.0) / FORCE) for name in _PARTS}
         self._force_now = self._force_mean = self._force_peak = _NO_FORCE
 
@@ -151,17 +139,18 @@ class Plant:
         """Apply ``command`` for one control period (all substeps)."""
         self._axes.command((command.vx, command.vy, command.omega, command.jaw, command.plunger))
         near = self._within_reach()
-        if not near and self._at_rest() and not self._may_stop():
+        if not near and self._at_rest() and not self._may_stop() and self._medium is None:
             self._advance_free()
             return
         n = self.substeps
         total, peak = [0.0, 0.0], [-math.inf, -math.inf]
         now = _NO_FORCE
         axes = self._axes
-        for _ in range(n):
+        for i in range(n):
+            before = self._stage_pose
             if self._moving or not axes.at_rest():
                 self._move_actuators()
-            now = self._solve(near)
+            now = self._solve(near, (self._steps + i) * self.dt, before)
             total[0] += now[0]
             total[1] += now[1]
             peak[0], peak[1] = max(peak[0], now[0]), max(peak[1], now[1])
@@ -170,18 +159,24 @@ class Plant:
         self._force_mean = (total[0] / n, total[1] / n)
         self._force_peak = (peak[0], peak[1])
 
-    def _solve(self, near: tuple[str, ...]) -> tuple[float, float]:
-        """The object's equilibrium at the end of one physics step; each jaw's squeeze force (internal)."""
+    def _solve(self, near: tuple[str, ...], t: float = 0.0, before: tuple[float, float, float] | None = None) -> tuple[float, float]:
+        """The object's equilibrium at the end of the physics step from ``t`` (s), the stage moved
+        from pose ``before`` (internal); each jaw's squeeze force (internal)."""
         contacts, law, rng = self._contacts, self._law, self._range
         K, memory, decay = law.K, law.memory, law.decay
-        geometry = self._penetrations(near)
+        geometry = penetrations(self._shapes, self._corners, self._stage_pose, self._jaw_gap, self._plunger_pos, self._centre, self._radius, near)
         terms = []
         for name, p, nx, ny, edge in geometry:
             c = contacts[name]
             c.on_edge = edge
             terms.append((p, nx, ny, K, decay * c.q - memory * c.u, c.hold()))
+        drag = None  # the fluid's pull over this step, internal units
+        if self._medium is not None:
+            c, fx, fy = self._medium.pull(self._centre[0] * LENGTH, self._centre[1] * LENGTH, t)
+            drag = (c / STIFFNESS, fx / FORCE, fy / FORCE)
+        held = self._grip(before) if self._tip_friction else None
         while True:
-            dx, dy = displacement(terms, self._friction)
+            dx, dy = displacement(terms, self._friction, drag) if held is None else held_displacement(terms, self._friction, drag, *held)
             # A bond pulled open past its cohesive zone lets go within the step: solve again without it.
             # Of two, the weaker goes first: the tension that opens it rises in both alike.
             opened = [(H, i) for i, (p, nx, ny, _, A, H) in enumerate(terms) if H > 0.0 and breaks(p - nx * dx - ny * dy, K, A, H, rng)]
@@ -211,27 +206,16 @@ class Plant:
         # Along each jaw's inward normal (towards the gripper axis): the squeeze it applies.
         return (left.force * (left.normal[0] * s - left.normal[1] * co), -right.force * (right.normal[0] * s - right.normal[1] * co))
 
-    def _penetrations(self, names: tuple[str, ...]) -> list[tuple[str, float, float, float, bool]]:
-        """For each part: how deep the undeformed disc reaches into it (internal, negative: apart), the
-        normal from the part towards the object's centre (world), and whether it meets a corner of
-        the part (an edge, seen from above) rather than a face: pymunk's point query in the part's frame."""
-        bx, by, th = self._stage_pose
-        c, s = math.cos(th), math.sin(th)
-        cx, cy = self._centre
-        out = []
-        for name in names:
-            if name == "plunger":
-                ox, oy = bx + c * self._plunger_pos, by + s * self._plunger_pos
-            else:
-                off = self._jaw_gap if name == "left" else -self._jaw_gap
-                ox, oy = bx - s * off, by + c * off
-            dx, dy = cx - ox, cy - oy
-            q = self._shapes[name].point_query((c * dx + s * dy, -s * dx + c * dy))
-            gx, gy = q.gradient
-            px, py = q.point
-            edge = any(abs(px - vx) < _ON_CORNER and abs(py - vy) < _ON_CORNER for vx, vy in self._corners[name])
-            out.append((name, self._radius - q.distance, c * gx - s * gy, s * gx + c * gy, edge))
-        return out
+    def _grip(self, before: tuple[float, float, float] | None) -> tuple[tuple[float, float], float, float] | None:
+        """The jaws' faces' friction this step: their tangent (world), how far they moved along it at
+        the object's centre, the limit (coefficient x the jaws' normal forces at the step's start)."""
+        pressing = sum(max(self._contacts[side].force, 0.0) for side in _SIDES if self._contacts[side].touching)
+        if pressing <= 0.0:
+            return None
+        th = self._stage_pose[2]
+        tangent = (math.cos(th), math.sin(th))
+        ux, uy = carried(before, self._stage_pose, self._centre) if before is not None and before != self._stage_pose else (0.0, 0.0)
+        return tangent, ux * tangent[0] + uy * tangent[1], self._tip_friction * pressing
 
     def _at_rest(self) -> bool:
         """The object carries no force, bond or deformation: nothing in it moves by itself."""
@@ -266,6 +250,9 @@ class Plant:
             lever = max(math.hypot(x - bx, y - by) for x, y in world) + v_axis * T
             reaches[name] = (math.hypot(vx, vy) + w * lever + v_axis) * T + _REACH_MARGIN
             gaps[name] = -math.inf if self._contacts[name].bonded else distance_outside(cx, cy, world) - self._radius
+        if self._medium is not None:  # the fluid can carry the object towards a part within the period
+            drift = self._medium.reach(self.period) / LENGTH
+            gaps = {name: g - drift for name, g in gaps.items()}
         near = [name for name in _PARTS if gaps[name] <= reaches[name]]
         if not near:
             return ()

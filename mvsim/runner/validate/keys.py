@@ -8,12 +8,9 @@ from pathlib import Path
 from mvsim.control.controllers import STAGE_CHOICES
 from mvsim.data.recorder import image_policy
 from mvsim.runner.validate.checks import _bounded, _duration, _finite, _grey, _non_negative, _optional_positive, _positive, _require, _speed, _vector
+from mvsim.runner.validate.dynamic import autofocus_keys, motion_keys
 from mvsim.runner.validate.limits import (
     ADHESION_MODELS,
-    AUTOFOCUS_MEASURES,
-    AUTOFOCUS_METHODS,
-    MAX_AUTOFOCUS_FRAMES,
-    MAX_FOCUS_OFFSET,
     MAX_ADHESION_RANGE,
     MAX_ANGULAR_VELOCITY,
     MAX_BLUR_SIGMA,
@@ -167,33 +164,12 @@ def _camera_keys(cfg: Config) -> None:
     if s.model == "photon" and s.gain * s.exposure * cfg.scene.background / 255.0 >= 1.0:
         raise ConfigError("camera.sensor.gain", f"with camera.sensor.exposure saturates the background (gain x exposure x scene.background / 255 = {s.gain * s.exposure * cfg.scene.background / 255.0:.3g}, must be < 1)")
     _bounded("camera.optics.wavelength", o.wavelength, 1e-7, 2e-6, "m")
-    _autofocus_keys(cam)
+    autofocus_keys(cam)
     light = cam.illumination
     _bounded("camera.illumination.vignetting", light.vignetting, 0.0, 0.9)
     _bounded("camera.illumination.gradient", light.gradient, -0.9, 0.9)
     if light.vignetting + abs(light.gradient) / 2 > 0.95:
         raise ConfigError("camera.illumination.vignetting", f"with camera.illumination.gradient leaves a corner almost dark (vignetting + |gradient| / 2 must be <= 0.95, got {light.vignetting + abs(light.gradient) / 2:g})")
-
-
-def _autofocus_keys(cam) -> None:
-    a = cam.autofocus
-    if a.method not in AUTOFOCUS_METHODS:
-        raise ConfigError("camera.autofocus.method", f"must be one of {', '.join(AUTOFOCUS_METHODS)} (got {a.method!r})")
-    if a.measure not in AUTOFOCUS_MEASURES:
-        raise ConfigError("camera.autofocus.measure", f"must be one of {', '.join(AUTOFOCUS_MEASURES)} (got {a.measure!r})")
-    _bounded("camera.autofocus.start_offset", a.start_offset, -MAX_FOCUS_OFFSET, MAX_FOCUS_OFFSET, "m")
-    _positive("camera.autofocus.range", a.range, MAX_FOCUS_OFFSET, "m")
-    _positive("camera.autofocus.step", a.step, MAX_FOCUS_OFFSET, "m")
-    _positive("camera.autofocus.tolerance", a.tolerance, a.step, "m")
-    if isinstance(a.steps, bool) or not 3 <= a.steps <= MAX_AUTOFOCUS_FRAMES:
-        raise ConfigError("camera.autofocus.steps", f"must be 3 to {MAX_AUTOFOCUS_FRAMES} lens positions (got {a.steps!r})")
-    if isinstance(a.max_frames, bool) or not 1 <= a.max_frames <= MAX_AUTOFOCUS_FRAMES:
-        raise ConfigError("camera.autofocus.max_frames", f"must be 1 to {MAX_AUTOFOCUS_FRAMES} (got {a.max_frames!r})")
-    if a.method == "sweep" and a.max_frames < a.steps + 1:
-        raise ConfigError("camera.autofocus.max_frames", f"must be at least camera.autofocus.steps + 1 = {a.steps + 1} for a sweep (got {a.max_frames})")
-    if cam.optics.f_number is None and (a.method != "none" or a.start_offset != 0.0):
-        key = "camera.autofocus.method" if a.method != "none" else "camera.autofocus.start_offset"
-        raise ConfigError(key, "needs camera.optics.f_number: a pinhole (f_number null) is sharp at every depth (camera=microscope has a lens)")
 
 
 def _label(cfg: Config) -> None:
@@ -242,6 +218,7 @@ def _object_keys(cfg: Config) -> None:
     _non_negative("object.viscoelastic.stiffness", obj.viscoelastic.stiffness, MAX_STIFFNESS, "N/m")
     _non_negative("object.viscoelastic.relaxation_time", obj.viscoelastic.relaxation_time, MAX_STRESS_RELAXATION_TIME, "s")
     _non_negative("object.substrate_friction", obj.substrate_friction, MAX_FORCE, "N")
+    _non_negative("object.tip_friction", obj.tip_friction, 2.0)
     a = obj.adhesion
     if a.model not in ADHESION_MODELS:
         raise ConfigError("object.adhesion.model", f"must be one of {', '.join(ADHESION_MODELS)} (got {a.model!r})")
@@ -253,6 +230,7 @@ def _object_keys(cfg: Config) -> None:
     _finite("object.adhesion.variation", a.variation)
     if not 0 <= a.variation < 1:
         raise ConfigError("object.adhesion.variation", f"must be >= 0 and < 1 (got {a.variation!r})")
+    motion_keys(cfg)
 
 
 def _controller_keys(cfg: Config) -> None:
