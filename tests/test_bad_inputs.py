@@ -105,6 +105,16 @@ CONFIG_CASES = [
     ("camera_control.tracking=maybe", "camera_control.tracking"),
     ("gripper_position.acceleration_noise=0", "gripper_position.acceleration_noise"),
     ("gripper_position.measurement_noise=-1", "gripper_position.measurement_noise"),
+    # -- pick and place (issue 27)
+    ("object.max_force=0", "object.max_force"),
+    ("place.position=[5e-3]", "place.position"),
+    ("task=pick_place object.tip_friction=0.3 place.position=[5.6e-3,-0.2e-3]", "place.position"),
+    ("place.max_velocity=-1", "place.max_velocity"),
+    ("place.band_px=0", "place.band_px"),
+    ("place.settle_time=1e3", "place.settle_time"),
+    ("place.timeout=0", "place.timeout"),
+    ("task=pick_place", "object.tip_friction"),
+    ("stop_after=transport", "stop_after"),
     # -- autofocus (issue 27)
     ("camera.autofocus.method=sweep", "camera.autofocus.method"),
     ("camera=microscope camera.autofocus.method=spiral", "camera.autofocus.method"),

@@ -50,7 +50,7 @@ def test_defaults_are_the_paper_scenario(config):
 
 def test_enums_match_lower_case_names(config):
     assert config("stop_after=hold").stop_after is Stage.hold
-    assert [s.name for s in Stage] == ["gripper_position", "camera_control", "jaw_position", "force_control", "hold", "release"]
+    assert [s.name for s in Stage] == ["gripper_position", "camera_control", "jaw_position", "force_control", "hold", "transport", "release"]
     assert [m.name for m in GapMethod] == ["center_point", "find_peaks"]
 
 

@@ -10,6 +10,7 @@ import pytest
 
 from mvsim.control.episode import Loop
 from mvsim.control.stages import episode_stages
+from mvsim.control.transport import pick_place_stages
 from mvsim.data.recorder import Memory, to_frame
 from mvsim.imaging.render import Renderer
 from mvsim.schema.seeding import component_rng
@@ -23,7 +24,7 @@ FIXED = ["vbfm.calibration=paper", "hold.duration=0.5"]
 
 def _episode(cfg) -> pd.DataFrame:
     loop = Loop(cfg, vbfm.PAPER, Memory())
-    completed, failed, reason = loop.run(episode_stages(), cfg.stop_after)
+    completed, failed, reason = loop.run(pick_place_stages() if cfg.task.name == "pick_place" else episode_stages(), cfg.stop_after)
     assert completed, (failed, reason)
     return to_frame(loop.recorder.records)
 
@@ -56,10 +57,11 @@ def _scrambled_truth(real_truth):
 # A drifting object tracked by the Kalman predictor and held by the faces' friction; the lens searched for focus.
 MOVING = ["medium=water", "object/motion=drift", "object.motion.velocity=[1e-4,0.0]", "object.substrate_friction=0", "object.tip_friction=0.3",
           "gripper_position.predictor=kalman", "stop_after=hold"]
+PICKING = ["task=pick_place", "object.tip_friction=0.3", "stop_after=transport"]
 FOCUSING = ["camera=microscope", "camera.autofocus.method=hill_climb", "camera.autofocus.start_offset=1.1e-4", "stop_after=force_control"]
 
 
-@pytest.mark.parametrize("extra", [[], MOVING, FOCUSING], ids=["paper", "moving", "focusing"])
+@pytest.mark.parametrize("extra", [[], MOVING, FOCUSING, PICKING], ids=["paper", "moving", "focusing", "picking"])
 def test_scrambled_truth_leaves_every_command_and_measurement_unchanged(config, monkeypatch, extra):
     cfg = config(*FIXED, *extra)
     ref = _episode(cfg)

@@ -170,11 +170,25 @@ def test_a_noisy_camera_exposes_a_kept_canvas_with_new_noise():
     assert abs(float(a.mean()) - float(b.mean())) < 1.0
 
 
+def _assert_exact_band(cam: Camera, shape: Shape, uv: np.ndarray) -> None:
+    """Every partly covered pixel of ``shape`` drawn alone is clip(0.5 - d) of its exact signed
+    distance d to the outline ``uv`` (px; OpenCV's pointPolygonTest over every segment)."""
+    import cv2
+
+    img = Renderer(cam.resolution, BG, 0.0, 0.0, np.random.default_rng(0)).render(Scene((shape,)), cam)
+    contour = uv.astype(np.float32).reshape(-1, 1, 2)
+    rows, cols = np.nonzero((img > FG) & (img < BG))
+    assert len(rows) > 100
+    for v, u in zip(rows, cols):
+        d = cv2.pointPolygonTest(contour, (float(u), float(v)), True)  # > 0 inside
+        want = BG + np.clip(0.5 + d, 0.0, 1.0) * (FG - BG)
+        assert abs(float(img[v, u]) - want) <= 0.51 + 0.01 * (BG - FG), (u, v)
+
+
 def test_a_squeezed_outline_finds_each_edge_pixels_nearest_segment():
     """The object pressed flat (a star-shaped outline with corners, 1440 vertices of 0.13 px here): each
     band pixel's coverage is clip(0.5 - d) of its exact signed distance d to the whole outline (OpenCV's
     pointPolygonTest over every segment), whatever segment its angle names first."""
-    import cv2
 
     from mvsim.imaging import coverage
     from mvsim.sim.geometry import disc_outline
@@ -183,14 +197,7 @@ def test_a_squeezed_outline_finds_each_edge_pixels_nearest_segment():
     outline = disc_outline((0.0, 0.0), 30e-6, [(0.0, 1.0, 4e-6), (0.0, -1.0, 4e-6)], 1440, 0.3)
     uv = cam.project(outline)
     assert not coverage.is_smooth(uv) and coverage.star_angles(uv) is not None  # the path under test
-    img = Renderer(cam.resolution, BG, 0.0, 0.0, np.random.default_rng(0)).render(Scene((Shape("object", outline, FG, (0.0, 0.0)),)), cam)
-    contour = uv.astype(np.float32).reshape(-1, 1, 2)
-    rows, cols = np.nonzero((img > FG) & (img < BG))
-    assert len(rows) > 100
-    for v, u in zip(rows, cols):
-        d = cv2.pointPolygonTest(contour, (float(u), float(v)), True)  # > 0 inside
-        want = BG + np.clip(0.5 + d, 0.0, 1.0) * (FG - BG)
-        assert abs(float(img[v, u]) - want) <= 0.51 + 0.01 * (BG - FG), (u, v)
+    _assert_exact_band(cam, Shape("object", outline, FG, (0.0, 0.0)), uv)
 
 
 def test_render_between_two_render_intos_does_not_leave_a_stale_buffer():
@@ -205,7 +212,6 @@ def test_render_between_two_render_intos_does_not_leave_a_stale_buffer():
 def test_a_turned_bar_takes_its_exact_signed_distance():
     """A jaw turned off the pixel grid (a small convex outline): every band pixel's coverage is
     clip(0.5 - d) of its exact signed distance d to the outline (OpenCV's pointPolygonTest)."""
-    import cv2
 
     from mvsim.imaging import coverage
 
@@ -214,14 +220,7 @@ def test_a_turned_bar_takes_its_exact_signed_distance():
     bar = rectangle(-35e-6, 35e-6, -6e-6, 6e-6) @ np.array([[c, s], [-s, c]]) + np.array([1.3e-6, 0.4e-6])
     uv = cam.project(bar)
     assert coverage.is_small_convex(uv) and not coverage.is_pixel_aligned_box(uv)  # the path under test
-    img = Renderer(cam.resolution, BG, 0.0, 0.0, np.random.default_rng(0)).render(Scene((Shape("jaw_left", bar, FG, (0.0, 0.0)),)), cam)
-    contour = uv.astype(np.float32).reshape(-1, 1, 2)
-    rows, cols = np.nonzero((img > FG) & (img < BG))
-    assert len(rows) > 100
-    for v, u in zip(rows, cols):
-        d = cv2.pointPolygonTest(contour, (float(u), float(v)), True)  # > 0 inside
-        want = BG + np.clip(0.5 + d, 0.0, 1.0) * (FG - BG)
-        assert abs(float(img[v, u]) - want) <= 0.51 + 0.01 * (BG - FG), (u, v)
+    _assert_exact_band(cam, Shape("jaw_left", bar, FG, (0.0, 0.0)), uv)
 
 
 def test_convex_signed_distance_is_the_distance_to_the_outline():

@@ -15,6 +15,7 @@ from pathlib import Path
 from nicegui import ui
 
 import mvsim
+from mvsim.app import dynamic_params as D
 from mvsim.app import params as P
 from mvsim.app.calibration_tab import CalibrationTab
 from mvsim.app.playback_tab import PlaybackTab
@@ -66,8 +67,8 @@ class MainPage:
     def __init__(self, out: Path, configs: Path):
         base = mvsim.configure([])
         self.out, self.configs = out, configs
-        self.groups = [P.CAMERA, P.ACTUATOR, P.MATERIAL, P.START, *P.controller_groups(base)]
-        params = MODEL + INITIAL + CAMERA + [p for g in GAINS.values() for p in g] + P.FORCE + P.RUN
+        self.groups = [P.CAMERA, P.ACTUATOR, P.MATERIAL, P.START, D.MOTION, D.MEDIUM, D.TASK, *P.controller_groups(base)]
+        params = MODEL + INITIAL + D.FIELDS + CAMERA + [p for g in GAINS.values() for p in g] + P.FORCE + P.RUN
         self.form = P.Form(params, self.groups)
         self.live = LiveForm(self.form, _work, self._configured, base)
         self.simulation = SimulationTab(self)
@@ -122,6 +123,13 @@ class MainPage:
                     view.group(P.START)
                     ui.label("A start preset sets the gripper's position; a value typed below wins over it.").classes("text-sm text-gray-600")
                     view.fields(INITIAL)
+                with ui.card().classes("w-[32rem]"):
+                    ui.label("Moving objects, tracking, pick and place").classes("text-lg font-bold")
+                    view.group(D.MOTION)
+                    view.group(D.MEDIUM)
+                    view.group(D.TASK)
+                    ui.label(D.NOTE).classes("text-sm text-gray-600")
+                    view.fields(D.FIELDS)
             with ui.tab_panel(tab["Camera"]):
                 with ui.card().classes("w-[32rem]"):
                     ui.label("Camera and camera control").classes("text-lg font-bold")

@@ -14,6 +14,7 @@ from pathlib import Path
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.errors import HydraException
 
+from mvsim.app import dynamic_params as D
 from mvsim.app import params as P
 
 # Keys whose value is a file the run reads: accepted only as a path below the app's own folders.
@@ -33,14 +34,14 @@ def below(base: Path, text: str, what: str = "folder") -> Path:
 
 def shown_keys() -> set[str]:
     """Every config key a page of the app shows a field for."""
-    fields = [*P.SCENE, *P.RUN, *P.CAMERA_MORE, *P.FORCE, P.CALIBRATION_VELOCITY, P.CAMERA_CONTROL_DURATION]
+    fields = [*P.SCENE, *P.RUN, *P.CAMERA_MORE, *P.FORCE, P.CALIBRATION_VELOCITY, P.CAMERA_CONTROL_DURATION, *D.FIELDS]
     fields += [p for stage in ("gripper", "jaw", "force") for p in P.controller_params(stage)]
     return {p.key for p in fields}
 
 
 def shown_groups() -> set[str]:
     """Every config group a page lets the user choose."""
-    return {P.CAMERA.name, P.ACTUATOR.name, P.MATERIAL.name, P.START.name, "controller/gripper", "controller/jaw", "controller/force", "experiment"}
+    return {P.CAMERA.name, P.ACTUATOR.name, P.MATERIAL.name, P.START.name, D.MOTION.name, D.MEDIUM.name, D.TASK.name, "controller/gripper", "controller/jaw", "controller/force", "experiment"}
 
 
 def check_path_value(key: str, value: str, base: Path) -> None:

@@ -234,6 +234,31 @@ def tracking(df: pd.DataFrame) -> dict[str, Any]:
     }
 
 
+def pick_place(df: pd.DataFrame, place: list[float], max_force: float) -> dict[str, Any]:
+    """Pick and place: how far from ``place`` (world x, y, m) the transport left the held object and
+    where it came to rest once released, um; whether it was let go; whether any squeeze passed
+    ``max_force`` (N); the transport's time.
+    The object is a disc with no rotation of its own: its attitude has no error to measure (None)."""
+    rows = stage_rows(df, "transport")
+    if rows.empty:
+        return {}
+    last = df.iloc[-1]
+    rel = stage_rows(df, "release")
+    free = bool(not rel.empty and not (rel["true.contact_left"].iloc[-1] or rel["true.contact_right"].iloc[-1] or rel["true.bonded_left"].iloc[-1] or rel["true.bonded_right"].iloc[-1]))
+    t = rows["t"].to_numpy()
+    end = rows.iloc[-1]
+    return {
+        # Where the transport left it, held (the stage's accuracy), and where it came to rest once released.
+        "transport_error_um": float(math.hypot(end["true.object_x"] - place[0], end["true.object_y"] - place[1])) * UM,
+        "placement_error_um": float(math.hypot(last["true.object_x"] - place[0], last["true.object_y"] - place[1])) * UM,
+        "placement_angle_error_rad": None,
+        "released": free,
+        "damaged": bool(df["true.contact_force_peak"].max() > max_force),
+        "max_force_uN": float(df["true.contact_force_peak"].max()) * UN,
+        "transport_time_s": float(t[-1] - t[0]),
+    }
+
+
 def autofocus(df: pd.DataFrame, object_z: float) -> dict[str, Any]:
     """The focus search after the zoom: its frames and time (from the zoom's end to the frame it
     ended on), the true distance of the plane in focus from the object's height (``object_z``, m)

@@ -188,7 +188,7 @@ def _plain_merge(data: dict) -> dict | None:
 
 # Sections added after runs were first written: a run from before has none and ran as their defaults
 # do (medium: air, the paper's setting), which is what the merge below gives it.
-_ADDED_SECTIONS = ("medium",)
+_ADDED_SECTIONS = ("medium", "place")
 
 
 def _load_config(run_dir: Path) -> tuple[dict | None, DictConfig | None, str | None]:

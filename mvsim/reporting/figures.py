@@ -367,3 +367,17 @@ def moving(table: pd.DataFrame):
     axes[0, 1].set_ylabel("grasped (1) or not (0)")
     legend_below(axes[0, 0], ncol=3)
     return done(fig)
+
+
+# -- pick and place ----------------------------------------------------------------------------------
+def pick_place(table: pd.DataFrame):
+    """The pick-and-place study: where the transport left the held object and where it came to rest."""
+    fig, axes = _fig(1, 2, height=2.8)
+    x = table["sample_hz"]
+    axes[0, 0].plot(x, table["transport error [um]"], "o-", ms=3)
+    axes[0, 0].set_ylabel("transport error, held (um)")
+    axes[0, 1].plot(x, table["placement error after release [um]"], "o-", ms=3, color="C3")
+    axes[0, 1].set_ylabel("placement error after release (um)")
+    for ax in axes[0]:
+        ax.set_xlabel("sample frequency (Hz)")
+    return done(fig)

@@ -12,47 +12,16 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import re
 import sys
 from pathlib import Path
 from typing import Callable
 
-import pandas as pd
+
+from mvsim.reporting.readme_beyond import autofocus, moving, pick_place
+from mvsim.reporting.readme_tables import _csv, _json, fmt, markdown
 
 BLOCK = re.compile(r"(<!-- mvsim:generated (?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /mvsim:generated (?P=name) -->)", re.S)
-
-
-def fmt(value, digits: int = 3) -> str:
-    """A number to ``digits`` significant digits (a bool as yes/no, a missing value as -)."""
-    if value is None or (isinstance(value, float) and math.isnan(value)):
-        return "-"
-    if isinstance(value, (bool,)) or str(value) in ("True", "False"):
-        return "yes" if str(value) == "True" else "no"
-    if isinstance(value, (int, float)):
-        if value == 0:
-            return "0"
-        return f"{value:.{digits}g}"
-    return str(value)
-
-
-def markdown(headers: list[str], rows: list[list]) -> str:
-    lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
-    lines += ["| " + " | ".join(fmt(v) if not isinstance(v, str) else v for v in row) + " |" for row in rows]
-    return "\n".join(lines) + "\n"
-
-
-def _csv(report: Path, name: str) -> pd.DataFrame | None:
-    path = report / f"{name}.csv"
-    if not path.exists() or path.stat().st_size <= 1:
-        return None
-    df = pd.read_csv(path)
-    return None if list(df.columns) == ["note"] else df  # a table no run gave
-
-
-def _json(benchmarks: Path, name: str) -> dict | None:
-    path = benchmarks / f"{name}.json"
-    return json.loads(path.read_text()) if path.exists() else None
 
 
 # -- the blocks ------------------------------------------------------------------------------------
@@ -127,32 +96,6 @@ def materials(report: Path, _: Path) -> str | None:
     keep = ["material", "sample_hz", "k relaxed [N/m]", "k at once [N/m]", "calibration slope [N/m]", "calibration R^2", "max VBFM error, force control [uN]",
             "settling [s]", "max VBFM error, hold [uN]", "steady-state error [%]", "stuck to tip"]
     return markdown(keep, [[r[k] if k != "calibration R^2" else f"{r[k]:.4f}" for k in keep] for _, r in m.iterrows()])
-
-
-def autofocus(report: Path, _: Path) -> str | None:
-    """The autofocus study: per search and measure, the frames and the focus error over the start offsets."""
-    a = _csv(report, "autofocus")
-    if a is None:
-        return None
-    rows = []
-    for (method, measure), g in a.groupby(["method", "measure"], sort=True):
-        offsets = ", ".join(f"{x:+.0f}" for x in sorted(g["start offset [um]"]))
-        rows.append([f"`{method}`", f"`{measure}`", offsets, f"{g['frames'].min():.0f}-{g['frames'].max():.0f}",
-                     f"{g['time [s]'].max():.2f} s", f"{g['focus error [um]'].median():.2f} / {g['focus error [um]'].max():.2f} um", "yes" if g["completed"].all() else "no"])
-    return markdown(["search", "focus measure", "start offsets [um]", "frames", "time, longest", "focus error, median / worst", "all completed"], rows)
-
-
-def moving(report: Path, _: Path) -> str | None:
-    """The moving-object study: per way of aiming and speed, the grasp and the following error."""
-    t = _csv(report, "moving")
-    if t is None:
-        return None
-    rows = []
-    for _, r in t.iterrows():
-        aim = f"`{r['predictor']}`" + (", camera tracking" if r["camera tracking"] else "")
-        err = "-" if pd.isna(r["following error RMS [um]"]) else f"{r['following error RMS [um]']:.3g} um"
-        rows.append([aim, f"{r['speed [um/s]']:.0f}", "yes" if r["grasped"] else "no", err, "" if pd.isna(r["failed"]) else r["failed"]])
-    return markdown(["aim", "flow speed [um/s]", "grasped", "following error, RMS", "failed with"], rows)
 
 
 CONVERGENCE_KEYS = [("force_control.max_force_error_uN", "max VBFM error [uN]"), ("force_control.settling_time_s", "force settling [s]"),
@@ -353,7 +296,7 @@ def speed_targets(report: Path, benchmarks: Path) -> str | None:
 BLOCKS: dict[str, Callable[[Path, Path], str | None]] = {
     "reproduce": reproduce, "by-rate": by_rate, "gripper-saturation": gripper_saturation, "paper-tables": paper_tables, "calibration": calibration, "materials": materials,
     "convergence": convergence, "physics": physics, "episode": episode, "robustness": robustness, "robustness_effects": robustness_effects, "rankings": rankings,
-    "process": process, "env": env, "tuned_gains": tuned_gains, "speed-targets": speed_targets, "autofocus": autofocus, "moving": moving,
+    "process": process, "env": env, "tuned_gains": tuned_gains, "speed-targets": speed_targets, "autofocus": autofocus, "moving": moving, "pick_place": pick_place,
 }
 
 

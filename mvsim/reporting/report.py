@@ -26,7 +26,7 @@ from typing import Any
 
 import pandas as pd
 
-from mvsim.reporting import autofocus, catalog, comparison, materials, moving, paper, robustness, tuning
+from mvsim.reporting import autofocus, catalog, comparison, materials, moving, paper, pickplace, robustness, tuning
 from mvsim.reporting import figures as F
 from mvsim.reporting.catalog import Run
 from mvsim.reporting.document import Document, Figure, Heading, Table, Text, table_from_frame
@@ -136,6 +136,8 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
     write_csv(focus, out / "autofocus.csv")
     flow = moving.moving_table(runs)
     write_csv(flow, out / "moving.csv")
+    placed = pickplace.pick_place_table(runs)
+    write_csv(placed, out / "pick_place.csv")
     rank1, rank4 = robustness.rankings(runs)
     write_csv(rank1, out / "ranking_gripper.csv")
     write_csv(rank4, out / "ranking_force.csv")
@@ -154,6 +156,10 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
          "centre line (Poiseuille) at each speed; the stage aims at the mean of its measured positions (the paper's still object) or at a constant-velocity "
          "Kalman filter's estimate and follows its velocity until the jaws touch, with or without the camera moving along; the jaws' faces' friction (0.3) "
          "holds it. The following error is the true tips-to-object distance from the alignment to the first touch.", rel(flow), "moving.csv", 3),
+        ("Pick and place (beyond the paper, Sec. 6)", "conf/experiment/pick_place.yaml: after the hold the stage carries the object 180 um to "
+         "place.position through the camera (the camera model maps the place into the image), the force loop closed and the jaws' faces' friction (0.3) "
+         "carrying it; then the paper's release (jaws open, the plunger pushes). Transport error: held, at the transport's end; placement error: at rest "
+         "after the release.", rel(placed), "pick_place.csv", 1),
         ("Autofocus after the zoom (beyond the paper, Sec. 6)", "conf/experiment/autofocus.yaml: the microscope's lens starts with the plane in focus off the "
          "object's by the offset (the zoomed view's depth of field: 170 um blur by 8.5 px) and searches its focus distance on the frames alone, one frame a lens "
          "position (mvsim.control.autofocus); the focus error is the true distance of the plane in focus from the object's equator where the search left it.",
@@ -192,6 +198,8 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
                                "The viscoelastic objects' true force drifts while the measured one holds the reference.", F.materials(series, ref)))
         if title.startswith("Moving objects"):
             doc.add(Figure("The moving-object study: the following error and the grasp against the flow's speed, for each way of aiming.", F.moving(df)))
+        if title.startswith("Pick and place"):
+            doc.add(Figure("The pick-and-place study: the held object's distance from the place at the transport's end, and the released object's.", F.pick_place(df)))
         if title.startswith("Autofocus"):
             doc.add(Figure("The autofocus study: the focus error each search and focus measure left, and the frames it took, against the start offset.", F.autofocus(df)))
         if title.startswith("Fig. 9"):

@@ -21,7 +21,7 @@ from mvsim.schema import Config, ConfigError
 # Hydra composes against the schemas: registered once this module, which every composition goes through, is imported.
 register_configs()
 
-TASK_NAMES = ("calibration", "episode", "preview", "stability")  # mvsim.runner.execute.TASKS runs each
+TASK_NAMES = ("calibration", "episode", "pick_place", "preview", "stability")  # mvsim.runner.execute.TASKS runs each
 # The schema as registered (ConfigStore keeps it as a DictConfig: building it again costs 0.1 s).
 _SCHEMA = ConfigStore.instance().load("mvsim_schema.yaml").node
 

@@ -26,6 +26,7 @@ log = logging.getLogger("mvsim")
 TASKS: dict[str, Callable[[Config, Path], dict]] = {
     "preview": lambda cfg, out, progress: preview.run(cfg, out),
     "episode": tasks.run_episode,
+    "pick_place": tasks.run_episode,  # the episode with the transport (mvsim.control.transport)
     "calibration": tasks.run_calibration,
     "stability": tasks.run_stability,
 }

@@ -21,6 +21,7 @@ from omegaconf import OmegaConf
 from mvsim.control import metrics as M
 from mvsim.control.episode import Loop, StageBase, Step
 from mvsim.control.stages import CameraControl, GripperPosition, JawPosition, episode_stages
+from mvsim.control.transport import pick_place_stages
 from mvsim.data import cache
 from mvsim.data.recorder import Memory, Recorder, image_policy, to_frame
 from mvsim.data.runio import write_json_atomic
@@ -244,6 +245,7 @@ def episode_metrics(cfg: Config, loop: Loop, completed: bool, failed: str | None
             # Only a run that focuses has the section: the others' metrics stay as they were.
             **({"autofocus": M.autofocus(df, cfg.object.position[2]) or None} if cfg.camera.autofocus.method != "none" else {}),
             **({"tracking": M.tracking(df) or None} if moves(cfg.object.motion) else {}),
+            **({"pick_place": M.pick_place(df, cfg.place.position, cfg.object.max_force) or None} if cfg.task.name == "pick_place" else {}),
         }
     )
 
@@ -259,7 +261,7 @@ def format_summary(m: dict[str, Any]) -> str:
         return fmt.format(v) if isinstance(v, (int, float)) else str(v)
 
     lines = [f"completed: {f(m['completed'])}" + ("" if m["completed"] else f"  (failed in {m['failed_stage']}: {m['failure']})")]
-    for section in ("gripper_position", "camera_control", "autofocus", "tracking", "jaw_position", "force_control", "hold", "release"):
+    for section in ("gripper_position", "camera_control", "autofocus", "tracking", "jaw_position", "force_control", "hold", "pick_place", "release"):
         values = m.get(section)
         if not values:
             continue
@@ -298,7 +300,7 @@ def run_episode(cfg: Config, out_dir: Path, progress: Progress) -> dict:
         return m
     with Recorder(out_dir, image_policy(cfg.record.images)) as recorder:
         loop = Loop(cfg, cal, recorder, progress)
-        completed, failed, reason = loop.run(episode_stages(), cfg.stop_after)
+        completed, failed, reason = loop.run(pick_place_stages() if cfg.task.name == "pick_place" else episode_stages(), cfg.stop_after)
         m = episode_metrics(cfg, loop, completed, failed, reason, cal, out_dir)
         recorder.close({"config": {"yaml": OmegaConf.to_yaml(OmegaConf.structured(cfg))}, "metrics": {"json": json.dumps(m)}})
     write_json_atomic(out_dir / "metrics.json", m)

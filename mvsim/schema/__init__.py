@@ -20,6 +20,7 @@ from mvsim.schema.control import (
     HoldConfig,
     JawPositionConfig,
     PIDGains,
+    PlaceConfig,
     ReleaseConfig,
 )
 from mvsim.schema.gripper import ActuatorConfig, CreepConfig, GripperConfig, HysteresisConfig, PiezoConfig
@@ -40,4 +41,4 @@ from mvsim.schema.run import (
     VisionConfig,
 )
 
-__all__ = ["ConfigError", "GapMethod", "Stage", "AutofocusConfig", "CameraConfig", "IlluminationConfig", "OpticsConfig", "SensorConfig", "ZoomConfig", "ActuatorConfig", "CreepConfig", "GripperConfig", "HysteresisConfig", "PiezoConfig", "AdhesionConfig", "MediumConfig", "MotionConfig", "ObjectConfig", "ViscoelasticConfig", "CameraControlConfig", "ControllerConfig", "ControllerStageConfig", "ForceControlConfig", "GainOverrides", "GripperPositionConfig", "HoldConfig", "JawPositionConfig", "PIDGains", "ReleaseConfig", "CalibrationConfig", "Config", "ExposureFaultConfig", "FaultWindowConfig", "FaultsConfig", "PhysicsConfig", "RecordConfig", "SceneConfig", "ShiftFaultConfig", "StabilityConfig", "TaskConfig", "VBFMConfig", "VisionConfig"]
+__all__ = ["ConfigError", "GapMethod", "Stage", "AutofocusConfig", "CameraConfig", "IlluminationConfig", "OpticsConfig", "SensorConfig", "ZoomConfig", "ActuatorConfig", "CreepConfig", "GripperConfig", "HysteresisConfig", "PiezoConfig", "AdhesionConfig", "MediumConfig", "MotionConfig", "ObjectConfig", "ViscoelasticConfig", "CameraControlConfig", "ControllerConfig", "ControllerStageConfig", "ForceControlConfig", "GainOverrides", "GripperPositionConfig", "HoldConfig", "JawPositionConfig", "PIDGains", "PlaceConfig", "ReleaseConfig", "CalibrationConfig", "Config", "ExposureFaultConfig", "FaultWindowConfig", "FaultsConfig", "PhysicsConfig", "RecordConfig", "SceneConfig", "ShiftFaultConfig", "StabilityConfig", "TaskConfig", "VBFMConfig", "VisionConfig"]

@@ -6,13 +6,14 @@ import enum
 
 
 class Stage(enum.Enum):
-    """The six stages of the grasp-hold-release episode (paper Fig. 4)."""
+    """The six stages of the grasp-hold-release episode (paper Fig. 4), and pick and place's transport between hold and release."""
 
     gripper_position = 1
     camera_control = 2
     jaw_position = 3
     force_control = 4
     hold = 5
+    transport = 7  # task=pick_place only: the held object carried to place.position
     release = 6
 
 

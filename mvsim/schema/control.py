@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Dict, Optional
+from typing import Dict, List, Optional
 
 
 @dataclass
@@ -60,6 +60,17 @@ class GripperPositionConfig:
     predictor: str = "mean"
     acceleration_noise: float = 1e-3  # m/s^2: kalman, the white acceleration the object's motion may have
     measurement_noise: float = 0.1  # px: kalman, the vision's position noise (standard deviation)
+
+
+@dataclass
+class PlaceConfig:
+    """Pick and place (task=pick_place): where the transport stage carries the held object, and how."""
+
+    position: List[float] = field(default_factory=lambda: [5.05e-3, -0.1e-3])  # m, world (x, y): 150 um back along the gripper axis, 100 um across it
+    max_velocity: float = 0.3e-3  # m/s, the stage's speed while carrying
+    band_px: float = 0.5  # px of the zoomed camera: the transport ends once inside for settle_time
+    settle_time: float = 0.2  # s
+    timeout: float = 10.0  # s
 
 
 @dataclass

@@ -85,5 +85,8 @@ class ObjectConfig:
     # Coulomb coefficient between a jaw's face and the object (0: frictionless faces, the paper's model):
     # what holds a grasped object against a pull along the faces (a flow, a transport along the axis).
     tip_friction: float = 0.0
+    # N: a squeeze force above this damages the object (pick and place's damaged). The paper gives none:
+    # three times its reference force, 195 uN, squeezes the paper's object by 14 %.
+    max_force: float = 195e-6
     adhesion: AdhesionConfig = field(default_factory=AdhesionConfig)
     motion: MotionConfig = field(default_factory=MotionConfig)

@@ -7,14 +7,14 @@ from typing import List, Optional
 
 from mvsim.schema.base import GapMethod, Stage
 from mvsim.schema.camera import CameraConfig
-from mvsim.schema.control import CameraControlConfig, ControllerConfig, ForceControlConfig, GripperPositionConfig, HoldConfig, JawPositionConfig, ReleaseConfig
+from mvsim.schema.control import CameraControlConfig, ControllerConfig, ForceControlConfig, GripperPositionConfig, HoldConfig, JawPositionConfig, PlaceConfig, ReleaseConfig
 from mvsim.schema.gripper import GripperConfig
 from mvsim.schema.material import MediumConfig, ObjectConfig
 
 
 @dataclass
 class TaskConfig:
-    """Which job to run: episode, preview, calibration or stability."""
+    """Which job to run: episode, pick_place, preview, calibration or stability."""
 
     name: str = "episode"
 
@@ -141,6 +141,7 @@ class Config:
     force_control: ForceControlConfig = field(default_factory=ForceControlConfig)
     hold: HoldConfig = field(default_factory=HoldConfig)
     release: ReleaseConfig = field(default_factory=ReleaseConfig)
+    place: PlaceConfig = field(default_factory=PlaceConfig)
     calibration: CalibrationConfig = field(default_factory=CalibrationConfig)
     stability: StabilityConfig = field(default_factory=StabilityConfig)
     record: RecordConfig = field(default_factory=RecordConfig)

@@ -7,6 +7,7 @@ import math
 import re
 
 from mvsim.control.tracking import PREDICTORS
+from mvsim.imaging.camera import Camera
 from mvsim.runner.validate.checks import _bounded, _finite, _non_negative, _positive, _vector
 from mvsim.runner.validate.limits import (
     AUTOFOCUS_MEASURES,
@@ -21,7 +22,8 @@ from mvsim.runner.validate.limits import (
     MIN_VISCOSITY,
     MOTION_MODELS,
 )
-from mvsim.schema import CameraConfig, Config, ConfigError
+from mvsim.schema import CameraConfig, Config, ConfigError, Stage
+from mvsim.sim.geometry import plane_z
 
 
 def motion_keys(cfg: Config) -> None:
@@ -45,6 +47,7 @@ def motion_keys(cfg: Config) -> None:
     _bounded("medium.viscosity", med.viscosity, MIN_VISCOSITY, MAX_VISCOSITY, "Pa s")
     _bounded("medium.temperature", med.temperature, MIN_TEMPERATURE, MAX_TEMPERATURE, "K")
     _bounded("medium.adhesion_factor", med.adhesion_factor, 0.0, 1.0)
+    place_keys(cfg)
     if not isinstance(cfg.camera_control.tracking, bool):
         raise ConfigError("camera_control.tracking", f"must be true or false (got {cfg.camera_control.tracking!r})")
     gp = cfg.gripper_position
@@ -75,3 +78,25 @@ def autofocus_keys(cam: CameraConfig) -> None:
         key = "camera.autofocus.method" if a.method != "none" else "camera.autofocus.start_offset"
         raise ConfigError(key, "needs camera.optics.f_number: a pinhole (f_number null) is sharp at every depth (camera=microscope has a lens)")
 
+
+def place_keys(cfg: Config) -> None:
+    """Pick and place: where to, how fast, and what it needs (a gripping face, the place in view)."""
+    p = cfg.place
+    _vector("place.position", p.position, 2, -MAX_POSITION, MAX_POSITION, "m")
+    _positive("place.max_velocity", p.max_velocity, MAX_MEDIUM_VELOCITY, "m/s")
+    _positive("place.band_px", p.band_px, 100.0, "px")
+    _positive("place.settle_time", p.settle_time, 60.0, "s")
+    _positive("place.timeout", p.timeout, 600.0, "s")
+    _positive("object.max_force", cfg.object.max_force, 1.0, "N")
+    if cfg.stop_after == Stage.transport and cfg.task.name != "pick_place":
+        raise ConfigError("stop_after", "transport is pick and place's stage: needs task=pick_place")
+    if cfg.task.name != "pick_place":
+        return
+    if cfg.object.tip_friction <= 0.0:
+        raise ConfigError("object.tip_friction", "must be > 0 for task=pick_place: frictionless jaws' faces cannot carry the object along them (try 0.3)")
+    after = Camera.views(cfg.camera, plane_z(cfg.gripper))[1]
+    (u, v), = after.project3d([[p.position[0], p.position[1], cfg.object.position[2]]])
+    w, h = cfg.camera.resolution
+    margin = cfg.object.diameter / 2.0 / after.position_resolution + 20.0
+    if not (margin <= u <= w - margin and margin <= v <= h - margin):
+        raise ConfigError("place.position", f"must lie in the zoomed camera's view with the object's radius to spare (it projects to [{u:.0f}, {v:.0f}] px of {w}x{h})")

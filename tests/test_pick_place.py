@@ -1,0 +1,52 @@
+"""Pick and place (issue 27, 4): the held object carried to a place through the camera, released there."""
+
+import math
+
+import pytest
+
+from mvsim.control import metrics as M
+from mvsim.control.episode import Loop
+from mvsim.control.transport import pick_place_stages
+from mvsim.data.recorder import Memory, to_frame
+from mvsim.schema import ConfigError
+from mvsim.vision import vbfm
+
+PICK = ("task=pick_place", "object.tip_friction=0.3", "vbfm.calibration=paper", "hold.duration=0.3")
+
+
+def _run(config, *overrides):
+    cfg = config(*PICK, *overrides)
+    loop = Loop(cfg, vbfm.PAPER, Memory())
+    completed, failed, reason = loop.run(pick_place_stages(), cfg.stop_after)
+    df = to_frame(loop.recorder.records)
+    return cfg, completed, reason, df, M.pick_place(df, cfg.place.position, cfg.object.max_force)
+
+
+def test_the_transport_carries_the_held_object_to_the_place_through_the_camera(config):
+    """180 um to the place with the force loop closed: the held object ends within a micrometre of
+    it (the 0.5 px band of the zoomed view); the release then moves it (the plunger pushes it out)."""
+    cfg, completed, reason, df, m = _run(config, "stop_after=transport")
+    assert completed, reason
+    assert m["transport_error_um"] < 1.0, m
+    start = df[df["stage"] == "transport"].iloc[0]
+    assert math.hypot(start["true.object_x"] - cfg.place.position[0], start["true.object_y"] - cfg.place.position[1]) > 150e-6
+    held = df[df["stage"] == "transport"]
+    assert held["true.contact_left"].all() and held["true.contact_right"].all()  # held all the way
+    assert not m["damaged"] and m["max_force_uN"] < 70.0
+
+
+def test_a_squeeze_past_the_objects_limit_is_damage(config):
+    *_, m = _run(config, "stop_after=transport", "object.max_force=50e-6")
+    assert m["damaged"]
+
+
+@pytest.mark.parametrize("overrides, key", [
+    (["object.tip_friction=0"], "object.tip_friction"),
+    (["place.position=[5.6e-3,-0.2e-3]"], "place.position"),
+    (["task=episode", "stop_after=transport"], "stop_after"),
+    (["place.max_velocity=0"], "place.max_velocity"),
+])
+def test_what_pick_and_place_needs_is_checked_in_one_line(config, overrides, key):
+    with pytest.raises(ConfigError) as err:
+        config(*PICK, *overrides)
+    assert str(err.value).startswith(key) and "\n" not in str(err.value)
