@@ -292,7 +292,14 @@ def _run_into_a_long_hold(page, app) -> None:
     page.locator(_id("field-hold.duration")).fill("300")
     page.locator(_id("tab-simulation")).click()
     page.get_by_text("hold.duration=300.0").wait_for()
-    page.locator(_id("run")).click(timeout=RUN_TIMEOUT_MS)  # enabled once the page has validated the edits (slow on a loaded machine)
+    from playwright.sync_api import TimeoutError as PlaywrightTimeoutError
+
+    try:
+        page.locator(_id("run")).click(timeout=RUN_TIMEOUT_MS)  # enabled once the page has validated the edits (slow on a loaded machine)
+    except PlaywrightTimeoutError as exc:
+        # Say what the page said: once in a loaded suite the button stayed disabled for the whole wait.
+        raise AssertionError(f"Run stayed disabled; status {page.locator(_id('status')).inner_text()!r}; app log tail: "
+                             f"{app.log.read_text()[-2000:] if app.log.exists() else '(none)'}") from exc
     page.wait_for_function("sel => { const e = document.querySelector(sel); return e !== null && e.innerText.startsWith('running: hold'); }", arg=_id("status"), timeout=RUN_TIMEOUT_MS)
 
 
