@@ -50,3 +50,11 @@ def test_what_pick_and_place_needs_is_checked_in_one_line(config, overrides, key
     with pytest.raises(ConfigError) as err:
         config(*PICK, *overrides)
     assert str(err.value).startswith(key) and "\n" not in str(err.value)
+
+
+def test_the_transport_error_is_where_the_object_was_left(config):
+    """Carried at 20 um/s for the 1 s it is given, the object ends ~160 um short of the place
+    (the stage fails on its timeout): the metric says so."""
+    _, completed, reason, _, m = _run(config, "stop_after=transport", "place.max_velocity=2e-5", "place.timeout=1.0")
+    assert not completed and "timeout" in reason
+    assert 140.0 < m["transport_error_um"] < 180.0, m

@@ -306,14 +306,18 @@ class _ForceLoop(StageBase):
     """VBFM feedback: F = slope * G2 + intercept, closing velocity from the force controller."""
 
     def measure(self, loop: Loop, frame: np.ndarray) -> tuple[float, dict[str, Any]]:
+        force, measured, _, _ = self.measure_view(loop, frame)
+        return force, measured
+
+    def measure_view(self, loop: Loop, frame: np.ndarray):
+        """The VBFM force and what was measured, with the view and its grey levels (for more measurements on them)."""
         cam, vision = loop.frame_camera, loop.vision
         view = vision.observe(frame, cam)
-        frame = view.frame
-        lv = vision.levels(frame)
-        gap = vision.gap(frame, cam, vision.find_jaws(frame, lv, cam), lv)
+        lv = vision.levels(view.frame)
+        gap = vision.gap(view.frame, cam, vision.find_jaws(view.frame, lv, cam), lv)
         g2 = gap.gap * cam.position_resolution
         force = loop.calibration.force(g2)
-        return force, {"gap": g2, "force": force, "contact_left": gap.contact[0], "contact_right": gap.contact[1], **_features(view, gap)}
+        return force, {"gap": g2, "force": force, "contact_left": gap.contact[0], "contact_right": gap.contact[1], **_features(view, gap)}, view, lv
 
     def command(self, loop: Loop, force: float) -> Command:
         u = loop.force_controller.update(loop.cfg.reference_force - force)

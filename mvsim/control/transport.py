@@ -13,6 +13,7 @@ push it across.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -39,11 +40,10 @@ class Transport(_ForceLoop):
         self.place = np.array([[cfg.place.position[0], cfg.place.position[1], cfg.object.position[2]]])
 
     def step(self, loop: Loop, frame: np.ndarray) -> Step:
-        force, measured = self.measure(loop, frame)
-        cam, vision = loop.frame_camera, loop.vision
+        force, measured, view, lv = self.measure_view(loop, frame)  # one view and its levels for the force and the object
+        cam = loop.frame_camera
         res = cam.position_resolution
-        view = vision.observe(frame, cam)
-        ou, ov = view.to_image(*vision.object_centre(view.frame, vision.levels(view.frame))[:2])
+        ou, ov = view.to_image(*loop.vision.object_centre(view.frame, lv)[:2])
         pu, pv = (float(c) for c in cam.project3d(self.place)[0])
         eu, ev = pu - ou, pv - ov  # px: where the object has to go
         # World x along u, y against v; the controllers' limits are the transport's speed.
@@ -52,9 +52,11 @@ class Transport(_ForceLoop):
         if speed > loop.cfg.place.max_velocity:
             vx, vy = vx * loop.cfg.place.max_velocity / speed, vy * loop.cfg.place.max_velocity / speed
         done = self.settle.update(max(abs(eu), abs(ev)) <= loop.cfg.place.band_px)
-        jaw = self.command(loop, force)
+        command = self.command(loop, force)
+        if not done:
+            command = replace(command, vx=vx, vy=vy)
         measured.update({"object_u": ou, "object_v": ov, "place_u": pu, "place_v": pv, "place_error_u_px": eu, "place_error_v_px": ev})
-        return Step(type(jaw)(vx=0.0 if done else vx, vy=0.0 if done else vy, jaw=jaw.jaw), done, measured)
+        return Step(command, done, measured)
 
 
 def pick_place_stages() -> list[StageBase]:

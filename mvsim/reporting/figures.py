@@ -361,7 +361,7 @@ def moving(table: pd.DataFrame):
         axes[0, 1].plot(x, rows["grasped"].astype(float), "o-", ms=3, label=label)
     for ax in axes[0]:
         ax.set_xscale("log")
-        ax.set_xlabel("flow speed on the centre line (um/s)")
+        ax.set_xlabel("flow speed (um/s)")
     axes[0, 0].set_yscale("log")
     axes[0, 0].set_ylabel("following error, RMS (um)")
     axes[0, 1].set_ylabel("grasped (1) or not (0)")
