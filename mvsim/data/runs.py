@@ -26,7 +26,8 @@ from omegaconf._utils import get_yaml_loader
 from omegaconf.errors import OmegaConfBaseException
 
 from mvsim.data import rundir
-from mvsim.data.recorder import scan_state, state_file
+from mvsim.data.extent import state_extent
+from mvsim.data.recorder import state_file
 from mvsim.data.runio import read_json
 
 PLAN = "plan.json"  # mvsim-reproduce: the experiments it will run and where
@@ -264,8 +265,7 @@ def _partial_state(run_dir: Path) -> tuple[float | None, str]:
     path = state_file(run_dir)
     if path is None:
         return None, "no state recorded"
-    df, scan = scan_state(path)
-    t = float(df["t"].iloc[-1]) if "t" in df and len(df) else None
+    t = state_extent(path).last_t
     where = f"state recorded to t = {t:.3f} s" if t is not None else "no state period recorded"
     return t, f"{where} in {path.name}"
 
@@ -277,16 +277,15 @@ def _state_damage(run_dir: Path, t_reached: float | None) -> str | None:
         return None  # a task that records no state (preview, stability)
     if not path.is_file():
         return "damaged: no state.mcap" if not path.exists() else "damaged: state.mcap is not a file"
-    df, scan = scan_state(path)
-    if scan.problem is not None:
-        return f"damaged: {scan.problem}"
-    if "t" not in df or not len(df):
+    extent = state_extent(path)
+    if extent.scan.problem is not None:
+        return f"damaged: {extent.scan.problem}"
+    if not extent.periods or extent.last_t is None:
         return "damaged: state.mcap holds no period"
-    if "stage" not in df:
+    if not extent.staged:
         return "damaged: state.mcap's periods have no stage"
-    last = float(df["t"].iloc[-1])
-    if t_reached is not None and last < float(t_reached) - 1e-9:
-        return f"damaged: state.mcap ends at t = {last:.3f} s, the run reached {float(t_reached):.3f} s"
+    if t_reached is not None and extent.last_t < float(t_reached) - 1e-9:
+        return f"damaged: state.mcap ends at t = {extent.last_t:.3f} s, the run reached {float(t_reached):.3f} s"
     return None
 
 
@@ -378,14 +377,16 @@ def _planned(root: Path, found: set[Path]) -> list[RunInfo]:
     return out
 
 
-def find(dirs: list[Path]) -> list[RunInfo]:
-    """Every run directory (one with ``.hydra/``) at or below ``dirs``, then the planned ones that are missing."""
-    runs: dict[Path, RunInfo] = {}
+def find(dirs: list[Path], mapper=map) -> list[RunInfo]:
+    """Every run directory (one with ``.hydra/``) at or below ``dirs``, then the planned ones that are missing.
+
+    ``mapper`` (``map``'s signature) inspects them: a process pool's reads them in parallel.
+    """
+    found: dict[Path, Path] = {}
     for d in dirs:
         for hydra_dir in sorted(Path(d).rglob(".hydra")):
-            run_dir = hydra_dir.parent.resolve()
-            if run_dir not in runs:
-                runs[run_dir] = inspect(hydra_dir.parent)
+            found.setdefault(hydra_dir.parent.resolve(), hydra_dir.parent)
+    runs = dict(zip(found, mapper(inspect, list(found.values()))))
     missing = []
     for d in dirs:
         missing += [m for m in _planned(Path(d), set(runs)) if m.path not in {x.path for x in missing}]

@@ -132,10 +132,10 @@ def natural_key(text: str) -> list:
     return [int(p) if p.isdigit() else p for p in re.split(r"(\d+)", text)]
 
 
-def find_runs(dirs: list[Path]) -> list[Run]:
-    """Every run below ``dirs`` (and every planned one that is missing)."""
+def find_runs(dirs: list[Path], mapper=map) -> list[Run]:
+    """Every run below ``dirs`` (and every planned one that is missing), inspected by ``mapper`` (see :func:`mvsim.data.runs.find`)."""
     out = []
-    for info in sorted(runs_api.find(dirs), key=lambda i: natural_key(str(i.path))):
+    for info in sorted(runs_api.find(dirs, mapper), key=lambda i: natural_key(str(i.path))):
         problem = None if info.ok else f"{info.status}: {info.reason}"
         flat = flatten(info.config) if info.config is not None else {}
         out.append(Run(info.path, info, info.metrics, problem, params(flat) if flat else {}, info.status, list(info.overrides), flat))

@@ -3,20 +3,21 @@
 Blocks are headings, paragraphs, tables (header texts, cell texts, and a
 verdict per cell that colours it) and figures (a matplotlib figure and its
 caption; figures are numbered in order). :func:`mvsim.reporting.html.write_html` embeds the figures
-as PNG; :func:`mvsim.reporting.pdf.write_pdf` lays the blocks out on A4 portrait pages with
-matplotlib only: text wrapped to the page, tables split across pages (rows,
+as PNG; :func:`mvsim.reporting.pdf.write_pdf` lays the blocks out on A4 portrait pages:
+text wrapped to the page, tables split across pages (rows,
 and columns when they do not fit the width, the first columns repeated), no
 text under 8 pt, each figure with its number and caption.
 """
 
 from __future__ import annotations
 
-import io
 import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+
+from mvsim.reporting.drawing import Painter, pictures
 
 SAME = ("matches", "meets the bound", "reproduced", "completed")
 
@@ -28,7 +29,6 @@ BAD = ("worse", "misses the bound", "not reproduced", "failed")
 
 
 # Blue, green, orange, grey: told apart without red-green vision too.
-SCREEN_DPI, PRINT_DPI = 110, 200  # figures in the HTML and in the PDF
 
 
 COLOURS = {"same": "#d3e4f5", "better": "#d5efd5", "bad": "#f9d7b5", "other": "#e8e8e8"}
@@ -69,35 +69,64 @@ class Table:
 
 @dataclass
 class Figure:
-    """A matplotlib figure and its caption; drawn to PNG (screen and print resolution) and closed when added."""
+    """A matplotlib figure and its caption; drawn to PNG (screen and print resolution) and closed when added.
+
+    :meth:`later` gives one built where it is drawn (a worker of the document's
+    :class:`~mvsim.reporting.drawing.Painter`), from a module-level function and its arguments.
+    """
 
     caption: str
-    fig: Any
+    fig: Any = None
     number: int = 0
     png: bytes = b""  # for the HTML
     png_print: bytes = b""  # for the PDF
     size: tuple[float, float] = (0.0, 0.0)  # in
+    build: tuple | None = None  # (function, args, kwargs) that returns the figure
+    _pending: Any = None  # the worker's pictures, while a Painter draws them
 
-    def render(self) -> None:
+    @classmethod
+    def later(cls, caption: str, function, *args, **kwargs) -> "Figure":
+        return cls(caption, build=(function, args, kwargs))
+
+    def render(self, painter: "Painter | None" = None) -> None:
+        """Draw the figure (in ``painter``'s workers if given: :meth:`wait` collects it) and close it."""
         import matplotlib.pyplot as plt
 
-        self.size = tuple(self.fig.get_size_inches())
-        self.png_print = _png_bytes(self.fig, PRINT_DPI)
-        self.png = _downscaled(self.png_print, SCREEN_DPI / PRINT_DPI)  # drawing it again would double the figures' cost
+        if self.fig is None:
+            function, args, kwargs = self.build
+            if painter is not None:
+                self._pending = painter.submit_build(function, args, kwargs)
+                return
+            self.fig = function(*args, **kwargs)
+        if painter is not None:
+            self._pending = painter.submit(self.fig)
+        else:
+            self.size, self.png_print, self.png = pictures(self.fig)
         plt.close(self.fig)
         self.fig = None
+
+    def wait(self) -> None:
+        if self._pending is not None:
+            self.size, self.png_print, self.png = self._pending.result()
+            self._pending = None
 
 
 @dataclass
 class Document:
     title: str
     blocks: list = field(default_factory=list)
+    painter: "Painter | None" = None  # draws the figures in other processes while the document goes on
 
     def add(self, block) -> None:
         if isinstance(block, Figure):
             block.number = 1 + sum(isinstance(b, Figure) for b in self.blocks)
-            block.render()  # a report holds dozens of figures: keep their pictures, not the figures
+            block.render(self.painter)  # a report holds dozens of figures: keep their pictures, not the figures
         self.blocks.append(block)
+
+    def finish(self) -> None:
+        """Wait for every figure's pictures."""
+        for f in self.figures:
+            f.wait()
 
     @property
     def figures(self) -> list[Figure]:
@@ -114,24 +143,5 @@ def table_from_frame(title: str, df, note: str = "", csv: str | None = None, mar
 
 
 # -- HTML ---------------------------------------------------------------------------------------
-def _png_bytes(fig, dpi: int) -> bytes:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
-    return buf.getvalue()
-
-
-def _downscaled(png: bytes, scale: float) -> bytes:
-    """The PNG ``png`` resized by ``scale`` (area averaging)."""
-    import cv2
-
-    img = cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_UNCHANGED)
-    h, w = img.shape[:2]
-    small = cv2.resize(img, (max(1, round(w * scale)), max(1, round(h * scale))), interpolation=cv2.INTER_AREA)
-    ok, out = cv2.imencode(".png", small)
-    if not ok:
-        raise RuntimeError("PNG encoding failed")
-    return out.tobytes()
-
-
 def finite(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and not np.isnan(v)

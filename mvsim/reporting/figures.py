@@ -45,7 +45,7 @@ def done(fig):
     from matplotlib.layout_engine import ConstrainedLayoutEngine
 
     if not isinstance(fig.get_layout_engine(), ConstrainedLayoutEngine):  # a figure-level legend needs the constrained layout
-        fig.tight_layout()
+        fig.set_layout_engine("tight")  # laid out when drawn (mvsim.reporting.drawing), not twice
     return fig
 
 
@@ -258,7 +258,7 @@ def force_comparison(df: pd.DataFrame):
     rows = int(np.ceil(len(labels) / 2))
     fig.set_size_inches(WIDTH, 3.0 + 0.22 * rows)
     fig.legend(handles, labels, loc="lower center", ncol=2, frameon=False)
-    fig.tight_layout(rect=(0, (0.22 * rows + 0.1) / (3.0 + 0.22 * rows), 1, 1))
+    fig.set_layout_engine("tight", rect=(0, (0.22 * rows + 0.1) / (3.0 + 0.22 * rows), 1, 1))
     return fig
 
 

@@ -1,11 +1,11 @@
-"""The report as an A4 PDF laid out with matplotlib only: text wrapped to the page, tables split across pages (rows, and columns when they do not fit the width, the first columns repeated), no text under 8 pt, each figure with its number and caption."""
+"""The report as an A4 PDF: text wrapped to the page, tables split across pages (rows, and columns when they do not fit the width, the first columns repeated), no text under 8 pt, each figure with its number and caption. Drawn by :mod:`mvsim.reporting.pdfcanvas`."""
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
 from mvsim.reporting.document import COLOURS, LEGEND, Document, Figure, Heading, Table, Text, tone
+from mvsim.reporting.pdfcanvas import Canvas
 
 # -- PDF ------------------------------------------------------------------------------------------
 PAGE_W, PAGE_H = 595.0, 842.0  # A4 portrait, pt
@@ -35,18 +35,14 @@ PAD = 2.0  # pt around a cell's text
 class _Measure:
     """Text widths in pt, from DejaVu Sans.
 
-    The PDF draws its text in the built-in Helvetica when it can (``core``: no
-    font embedded; matplotlib lays an embedded font out glyph by glyph with
-    FreeType, 3.7 times slower, and the tables' text was most of the report's
-    time). DejaVu is some 20 % wider than Helvetica on this text, so what is
-    measured to fit a column fits it in either.
+    The PDF draws its text in the built-in Helvetica. DejaVu is some 20 % wider
+    than Helvetica on this text, so what is measured to fit a column fits it.
     """
 
-    def __init__(self, core: bool = False):
+    def __init__(self):
         from matplotlib.font_manager import FontProperties
         from matplotlib.textpath import TextToPath
 
-        self.weight = {False: "medium" if core else "normal", True: "bold"}  # Helvetica's regular weight is "medium"
         self._ttp = TextToPath()
         self._props = {False: FontProperties(family="DejaVu Sans", weight="normal"), True: FontProperties(family="DejaVu Sans", weight="bold")}
         self._chars: dict[tuple[str, bool], float] = {}
@@ -95,38 +91,23 @@ class _Measure:
 class _Pages:
     """The PDF being laid out: a cursor on the current page, new pages as needed."""
 
-    def __init__(self, pdf, measure: _Measure):
-        self.pdf, self.m = pdf, measure
-        self.fig = self.ax = None
+    def __init__(self, canvas: Canvas, measure: _Measure):
+        self.c, self.m = canvas, measure
         self.y = 0.0
         self.count = 0
 
     def new(self) -> None:
-        import matplotlib.pyplot as plt
-
-        self.flush()
-        self.fig = plt.figure(figsize=(PAGE_W / 72, PAGE_H / 72))
-        self.ax = self.fig.add_axes((0, 0, 1, 1))
-        self.ax.set_xlim(0, PAGE_W)
-        self.ax.set_ylim(PAGE_H, 0)
-        self.ax.axis("off")
+        self.c.new_page()
         self.count += 1
-        self.ax.text(PAGE_W / 2, PAGE_H - MARGIN / 2, str(self.count), fontsize=NOTE, fontweight=self.m.weight[False], ha="center", va="center", color="#555")
+        number = str(self.count)
+        self.c.text(PAGE_W / 2, PAGE_H - MARGIN / 2 + 0.35 * NOTE, number, NOTE, colour="#555", centre=True, width=self.m.width(number, NOTE))
         self.y = MARGIN
-
-    def flush(self) -> None:
-        import matplotlib.pyplot as plt
-
-        if self.fig is not None:
-            self.pdf.savefig(self.fig)
-            plt.close(self.fig)
-            self.fig = None
 
     def room(self) -> float:
         return PAGE_H - MARGIN - self.y
 
     def need(self, height: float) -> None:
-        if self.fig is None or height > self.room():
+        if self.count == 0 or height > self.room():
             self.new()
 
     def text(self, text: str, size: float, bold: bool = False, colour: str = "#000", gap: float = 4.0, x: float = MARGIN, width: float = TEXT_W) -> None:
@@ -134,8 +115,7 @@ class _Pages:
         step = size * LEADING
         for line in lines:
             self.need(step)
-            # On the baseline: "top" aligns each line's ink, which moves a line without capitals up.
-            self.ax.text(x, self.y + ASCENT * size, line, fontsize=size, fontweight=self.m.weight[bold], color=colour, va="baseline", ha="left")
+            self.c.text(x, self.y + ASCENT * size, line, size, bold, colour)
             self.y += step
         self.y += gap
 
@@ -210,7 +190,7 @@ def _table(p: _Pages, t: Table) -> None:
                 p.text(f"{t.title} (continued)", NOTE, bold=True, colour="#333", gap=1)
             x = MARGIN
             for lines, w in zip(header, widths):
-                p.ax.add_artist(_rect(x, p.y, w, head_h, "#e8e8e8"))
+                p.c.rect(x, p.y, w, head_h, "#e8e8e8", CELL_EDGE)
                 _cell_text(p, x, p.y, lines, bold=True)
                 x += w
             p.y += head_h
@@ -225,7 +205,7 @@ def _table(p: _Pages, t: Table) -> None:
             x = MARGIN
             for j, lines, w in zip(cols, row, widths):
                 mark = t.marks[i][j] if t.marks else ""
-                p.ax.add_artist(_rect(x, p.y, w, h, COLOURS[tone(mark)] if tone(mark) else "white"))
+                p.c.rect(x, p.y, w, h, COLOURS[tone(mark)] if tone(mark) else "#fff", CELL_EDGE)
                 _cell_text(p, x, p.y, lines)
                 x += w
             p.y += h
@@ -236,21 +216,16 @@ def _table(p: _Pages, t: Table) -> None:
         p.text(f"CSV: {t.csv}", NOTE, colour="#555", gap=6)
 
 
-def _rect(x: float, y: float, w: float, h: float, colour: str):
-    from matplotlib.patches import Rectangle
-
-    return Rectangle((x, y), w, h, facecolor=colour, edgecolor="#aaa", linewidth=0.4)
+CELL_EDGE = "#aaa"
 
 
 def _cell_text(p: _Pages, x: float, y: float, lines: list[str], bold: bool = False) -> None:
-    if any(lines):
-        p.ax.text(x + PAD, y + PAD, "\n".join(lines), fontsize=TABLE, fontweight=p.m.weight[bold], va="top", ha="left", linespacing=LEADING)
+    for i, line in enumerate(lines):
+        if line:
+            p.c.text(x + PAD, y + PAD + ASCENT * TABLE + i * TABLE * LEADING, line, TABLE, bold)
 
 
 def _figure(p: _Pages, f: Figure) -> None:
-    import matplotlib.image as mpimg
-
-    img = mpimg.imread(io.BytesIO(f.png_print))
     w_in, h_in = f.size
     scale = min(1.0, TEXT_W / (w_in * 72))
     w, h = w_in * 72 * scale, h_in * 72 * scale
@@ -266,9 +241,7 @@ def _figure(p: _Pages, f: Figure) -> None:
         w, h = w * s, h * s
     p.need(h + cap_h)
     x = MARGIN + (TEXT_W - w) / 2
-    p.ax.imshow(img, extent=(x, x + w, p.y + h, p.y), interpolation="antialiased")
-    p.ax.set_xlim(0, PAGE_W)
-    p.ax.set_ylim(PAGE_H, 0)
+    p.c.image(x, p.y, w, h, f.png_print)
     p.y += h + 4
     p.text(f"Figure {f.number}. {f.caption}", CAPTION, gap=10)
 
@@ -292,57 +265,25 @@ def _start_height(p: "_Pages", b) -> float:
 
 def write_pdf(doc: Document, path: Path) -> int:
     """Lay ``doc`` out on A4 portrait pages into ``path`` (atomically); returns the page count."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    from matplotlib.backends.backend_pdf import PdfPages
-
     tmp = path.with_name(f".{path.name}.tmp")
-    # The built-in fonts hold WinAnsi (cp1252) only: a document with any other character embeds DejaVu Sans.
-    core = all(_latin1(t) for t in _texts(doc))
-    style = {"pdf.use14corefonts": True, "font.family": "sans-serif", "font.sans-serif": ["Helvetica"]} if core else {}
-    with matplotlib.rc_context(style), PdfPages(tmp, metadata={"Title": doc.title, "Creator": "mvsim"}) as pdf:
-        p = _Pages(pdf, _Measure(core))
-        p.new()
-        p.text(doc.title, HEADING[1], bold=True, gap=8)
-        blocks = list(doc.blocks)
-        for k, b in enumerate(blocks):
-            if isinstance(b, Heading):
-                size = HEADING.get(b.level, BODY)
-                # A heading starts its section: it goes on with the beginning of what follows it, never alone at a page's foot.
-                following = _start_height(p, blocks[k + 1]) if k + 1 < len(blocks) else 0.0
-                if (b.level <= 2 and p.room() < 0.25 * (PAGE_H - 2 * MARGIN)) or p.room() < size * LEADING + 4 + following:
-                    p.new()
-                p.text(b.text, size, bold=True, gap=4)
-            elif isinstance(b, Text):
-                p.text(b.text, NOTE if b.note else BODY, colour="#333" if b.note else "#000", gap=5)
-            elif isinstance(b, Table):
-                _table(p, b)
-            elif isinstance(b, Figure):
-                _figure(p, b)
-        p.flush()
-        pages = p.count
-    tmp.replace(path)
-    return pages
-
-
-def _texts(doc: Document):
-    """Every text the PDF draws (figures are pictures)."""
-    yield doc.title
-    for b in doc.blocks:
-        if isinstance(b, (Heading, Text)):
-            yield b.text
+    p = _Pages(Canvas(PAGE_W, PAGE_H), _Measure())
+    p.new()
+    p.text(doc.title, HEADING[1], bold=True, gap=8)
+    blocks = list(doc.blocks)
+    for k, b in enumerate(blocks):
+        if isinstance(b, Heading):
+            size = HEADING.get(b.level, BODY)
+            # A heading starts its section: it goes on with the beginning of what follows it, never alone at a page's foot.
+            following = _start_height(p, blocks[k + 1]) if k + 1 < len(blocks) else 0.0
+            if (b.level <= 2 and p.room() < 0.25 * (PAGE_H - 2 * MARGIN)) or p.room() < size * LEADING + 4 + following:
+                p.new()
+            p.text(b.text, size, bold=True, gap=4)
+        elif isinstance(b, Text):
+            p.text(b.text, NOTE if b.note else BODY, colour="#333" if b.note else "#000", gap=5)
         elif isinstance(b, Table):
-            yield from (b.title, b.note, b.csv or "", *b.headers)
-            for row in b.cells:
-                yield from map(str, row)
+            _table(p, b)
         elif isinstance(b, Figure):
-            yield b.caption
-
-
-def _latin1(text: str) -> bool:
-    try:
-        text.encode("cp1252")
-    except UnicodeEncodeError:
-        return False
-    return True
+            _figure(p, b)
+    p.c.save(tmp, doc.title)
+    tmp.replace(path)
+    return p.count

@@ -30,6 +30,7 @@ from mvsim.reporting import autofocus, catalog, comparison, materials, moving, p
 from mvsim.reporting import figures as F
 from mvsim.reporting.catalog import Run
 from mvsim.reporting.document import Document, Figure, Heading, Table, Text, table_from_frame
+from mvsim.reporting.drawing import Painter
 from mvsim.reporting.html import write_html
 from mvsim.reporting.pdf import write_pdf
 from mvsim.reporting.sections import paper_figures, showcase, showcase_figures, state_of, sweep_section
@@ -77,12 +78,17 @@ def _runs_display(runs: list[Run], table: pd.DataFrame) -> pd.DataFrame:
 
 def build(dirs: list[Path], out: Path) -> dict[str, Any]:
     """Write the report of the runs below ``dirs`` into ``out``; returns counts (runs, failed, rows per table)."""
-    runs = catalog.find_runs(dirs)
     roots = [Path(d) for d in dirs]
     out.mkdir(parents=True, exist_ok=True)
-    doc = Document(f"mvsim report: {len(runs)} runs")
+    with Painter() as painter:
+        runs = catalog.find_runs(dirs, painter.map)
+        doc = Document(f"mvsim report: {len(runs)} runs", painter=painter)
+        return _build(runs, roots, out, doc)
+
+
+def _build(runs: list, roots: list[Path], out: Path, doc: Document) -> dict[str, Any]:
     done = sum(r.status == "completed" for r in runs)
-    doc.add(Text(f"Runs from {', '.join(map(str, dirs))}: {done} completed, {len(runs) - done} not (listed at the end). "
+    doc.add(Text(f"Runs from {', '.join(map(str, roots))}: {done} completed, {len(runs) - done} not (listed at the end). "
                  "Every number is read from what the runs wrote; the paper is Yu and Hao, \"On a Vision-Based Manipulator Simulator\", "
                  "Actuators 2023, 12(2), 78."))
 
@@ -228,6 +234,7 @@ def build(dirs: list[Path], out: Path) -> dict[str, Any]:
     write_csv(fails, out / "failures.csv")
     doc.add(Heading("Runs that failed or are incomplete"))
     doc.add(table_from_frame(f"Failed or incomplete ({len(fails)})", rel(fails), csv="failures.csv"))
+    doc.finish()
     write_html(doc, out / "index.html")
     pages = write_pdf(doc, out / "report.pdf")
     F.close_all()

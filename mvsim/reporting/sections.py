@@ -110,7 +110,7 @@ def sweep_section(doc: Document, sweeps: list[catalog.Sweep], table: pd.DataFram
             for k, chosen in enumerate(chunks):
                 part = f" (metrics {k * MAX_SWEEP_METRICS + 1}-{k * MAX_SWEEP_METRICS + len(chosen)} of {len(ordered)})" if len(chunks) > 1 else ""
                 doc.add(Figure(f"Sweep {sw.path.name} ({len(rows)} runs): metrics against {x}{part}" + (f", one line per {', '.join(group)}" if group else "") + "." + agg,
-                               sweep_figures.sweep_metrics(rows, x, chosen, group, bounds)))
+                               build=(sweep_figures.sweep_metrics, (rows[list(dict.fromkeys([x, *group, *chosen]))], x, chosen, group, bounds), {})))
 
 
 def paper_figures(doc: Document, t: comparison.Comparison, runs: list[Run], show: Run | None, show_df) -> None:

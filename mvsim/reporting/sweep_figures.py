@@ -84,9 +84,10 @@ def sweep_metrics(df: pd.DataFrame, x: str, metrics: list[str], group: list[str]
         fig.legend(handles, labels, loc="lower center", ncol=ncol, frameon=False, title=", ".join(keys))
         legend_in = 0.25 + 0.17 * int(np.ceil(len(labels) / ncol))
         fig.set_size_inches(WIDTH, 2.1 * rows_n + 0.5 + legend_in)
-        fig.tight_layout(rect=(0, legend_in / (2.1 * rows_n + 0.5 + legend_in), 1, 1))
+        # Laid out when drawn (mvsim.reporting.drawing, maybe in another process), not twice.
+        fig.set_layout_engine("tight", rect=(0, legend_in / (2.1 * rows_n + 0.5 + legend_in), 1, 1))
     else:
-        fig.tight_layout()
+        fig.set_layout_engine("tight")
     return fig
 
 

@@ -79,7 +79,7 @@ def figures(s: dict) -> list[tuple[str, object]]:
         axes = ovm.plot_contour(study, params=ranked[:2])
         out.append((f"The cost over the two most important gains, {ranked[0]} and {ranked[1]} ({where}).", axes.figure))
     for _, fig in out:
-        fig.tight_layout()  # Optuna's axes labels (the gains' full keys) otherwise run off the figure
+        fig.set_layout_engine("tight")  # Optuna's axes labels (the gains' full keys) otherwise run off the figure
     return out
 
 
