@@ -385,6 +385,11 @@ CONFIG_CASES = [
     ("release.plunger_velocity=-1e-3", "release.plunger_velocity"),
     ("release.timeout=-1", "release.timeout"),
     ("release.timeout=1e9", "release.timeout"),
+    ("release.method=shake", "release.method"),
+    ("release.vibration_amplitude=0", "release.vibration_amplitude"),
+    ("release.vibration_amplitude=1e-3", "release.vibration_amplitude"),
+    ("release.vibration_frequency=-5e3", "release.vibration_frequency"),
+    ("release.vibration_frequency=1e9", "release.vibration_frequency"),
     # -- calibration, stability, record, physics
     ("calibration.jaw_velocity=1e-12", "calibration.jaw_velocity"),
     ("calibration.jaw_velocity=10", "calibration.jaw_velocity"),

@@ -58,10 +58,11 @@ def _scrambled_truth(real_truth):
 MOVING = ["medium=water", "object/motion=drift", "object.motion.velocity=[1e-4,0.0]", "object.substrate_friction=0", "object.tip_friction=0.3",
           "gripper_position.predictor=kalman", "stop_after=hold"]
 PICKING = ["task=pick_place", "object.tip_friction=0.3", "stop_after=transport"]
+SHAKING = ["task=pick_place", "object.tip_friction=0.3", "release.method=vibration", "hold.duration=0.3"]  # through the release
 FOCUSING = ["camera=microscope", "camera.autofocus.method=hill_climb", "camera.autofocus.start_offset=1.1e-4", "stop_after=force_control"]
 
 
-@pytest.mark.parametrize("extra", [[], MOVING, FOCUSING, PICKING], ids=["paper", "moving", "focusing", "picking"])
+@pytest.mark.parametrize("extra", [[], MOVING, FOCUSING, PICKING, SHAKING], ids=["paper", "moving", "focusing", "picking", "shaking"])
 def test_scrambled_truth_leaves_every_command_and_measurement_unchanged(config, monkeypatch, extra):
     cfg = config(*FIXED, *extra)
     ref = _episode(cfg)

@@ -58,3 +58,43 @@ def test_the_transport_error_is_where_the_object_was_left(config):
     _, completed, reason, _, m = _run(config, "stop_after=transport", "place.max_velocity=2e-5", "place.timeout=1.0")
     assert not completed and "timeout" in reason
     assert 140.0 < m["transport_error_um"] < 180.0, m
+
+
+def test_vibration_force_is_inertia_and_drag_a_quarter_period_apart():
+    from mvsim.sim.softobject import release_frequency, vibration_force
+
+    m, c, a, f = 6.5e-8, 4.7e-6, 1e-6, 5e3
+    w = 2 * math.pi * f
+    assert vibration_force(m, 0.0, a, f) == pytest.approx(m * a * w * w, rel=1e-12)
+    assert vibration_force(0.0, c, a, f) == pytest.approx(c * a * w, rel=1e-12)
+    assert vibration_force(m, c, a, f) == pytest.approx(math.hypot(m * a * w * w, c * a * w), rel=1e-12)
+    for force in (1e-6, 23.6e-6, 1e-3):
+        assert vibration_force(m, c, a, release_frequency(m, c, a, force)) == pytest.approx(force, rel=1e-9)
+
+
+def _threshold(cfg, loop):
+    from mvsim.sim.softobject import mass, release_frequency
+
+    drag = 6 * math.pi * cfg.medium.viscosity * cfg.object.diameter / 2
+    return [release_frequency(mass(cfg.object), drag, cfg.release.vibration_amplitude, loop.plant.pull_off[s]) for s in ("left", "right")]
+
+
+@pytest.mark.parametrize("factor, leaves", [(1.1, True), (0.9, False)])
+def test_a_vibrating_release_lets_go_only_above_the_bonds_frequency(config, factor, leaves):
+    """Inertial release: the jaws open vibrating; each tip's bond lets go once the force that makes
+    the object follow the vibration reaches its pull-off. 10 % above the stronger tip's frequency,
+    the object stays where the transport left it; 10 % below the weaker's, a tip drags it off."""
+    cfg = config(*PICK)
+    bounds = _threshold(cfg, Loop(cfg, vbfm.PAPER, Memory()))
+    f = factor * (max(bounds) if leaves else min(bounds))
+    cfg, completed, reason, df, m = _run(config, "release.method=vibration", f"release.vibration_frequency={f}")
+    assert completed, reason
+    rel = M.release(df)
+    phases = set(df.loc[df["stage"] == "release", "measured.phase"])
+    assert phases == {"vibrate"}  # no plunger
+    if leaves:
+        assert m["released"] and rel["detached"] and not rel["stuck_to_tip"], (m, rel)
+        assert m["placement_error_um"] < m["transport_error_um"] + 0.1, m  # where the transport left it
+    else:
+        assert not m["released"] and rel["stuck_to_tip"] and rel["drag_um"] > 20.0, (m, rel)
+        assert m["placement_error_um"] > 20.0, m

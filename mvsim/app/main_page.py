@@ -68,7 +68,7 @@ class MainPage:
         base = mvsim.configure([])
         self.out, self.configs = out, configs
         self.groups = [P.CAMERA, P.ACTUATOR, P.MATERIAL, P.START, D.MOTION, D.MEDIUM, D.TASK, *P.controller_groups(base)]
-        params = MODEL + INITIAL + D.FIELDS + CAMERA + [p for g in GAINS.values() for p in g] + P.FORCE + P.RUN
+        params = MODEL + INITIAL + D.FIELDS + CAMERA + [p for g in GAINS.values() for p in g] + P.FORCE + D.RELEASE + P.RUN
         self.form = P.Form(params, self.groups)
         self.live = LiveForm(self.form, _work, self._configured, base)
         self.simulation = SimulationTab(self)
@@ -140,7 +140,7 @@ class MainPage:
             with ui.tab_panel(tab["Force, hold, release"]):
                 with ui.card().classes("w-[32rem]"):
                     ui.label("Force control, hold and release").classes("text-lg font-bold")
-                    view.fields(P.FORCE)
+                    view.fields(P.FORCE + D.RELEASE)
             with ui.tab_panel(tab["Simulation"]):
                 self.simulation.build()
             with ui.tab_panel(tab["Playback"]):

@@ -34,7 +34,7 @@ def below(base: Path, text: str, what: str = "folder") -> Path:
 
 def shown_keys() -> set[str]:
     """Every config key a page of the app shows a field for."""
-    fields = [*P.SCENE, *P.RUN, *P.CAMERA_MORE, *P.FORCE, P.CALIBRATION_VELOCITY, P.CAMERA_CONTROL_DURATION, *D.FIELDS]
+    fields = [*P.SCENE, *P.RUN, *P.CAMERA_MORE, *P.FORCE, P.CALIBRATION_VELOCITY, P.CAMERA_CONTROL_DURATION, *D.FIELDS, *D.RELEASE]
     fields += [p for stage in ("gripper", "jaw", "force") for p in P.controller_params(stage)]
     return {p.key for p in fields}
 

@@ -1,4 +1,4 @@
-"""The episode's stages (paper Fig. 4): gripper position, camera control, jaw position, force control, hold, release.
+"""The episode's stages (paper Fig. 4): gripper position, camera control, jaw position, force control, hold, and the release (:mod:`mvsim.control.release`).
 
 Each stage's ``step`` takes the frame of the period and returns the command;
 its exit condition reads the measured signal only (bands held for a settle
@@ -15,6 +15,7 @@ import numpy as np
 from mvsim.control.autofocus import SEARCHES
 from mvsim.control.controllers import Controller, make_controller
 from mvsim.control.episode import STOP, Loop, StageBase, StageFailure, Step
+from mvsim.control.release import Release
 from mvsim.control.tracking import ConstantVelocity
 from mvsim.imaging.camera import Camera
 from mvsim.schema import Stage
@@ -355,42 +356,6 @@ class Hold(_ForceLoop):
         force, measured = self.measure(loop, frame)
         cmd = self.command(loop, force) if loop.cfg.hold.regulate else STOP
         return Step(cmd, self.clock.tick(), measured, _components("force", loop.force_controller))
-
-
-class Release(StageBase):
-    """Open the jaws, push the object off the tips with the plunger, retract the plunger."""
-
-    name = Stage.release.name
-
-    def start(self, loop: Loop) -> None:
-        self.timeout = loop.cfg.release.timeout
-        self.phase = "open"
-        self.home: float | None = None
-
-    def step(self, loop: Loop, frame: np.ndarray) -> Step:
-        cfg, cam, vision = loop.cfg, loop.frame_camera, loop.vision
-        res = cam.position_resolution
-        frame = vision.observe(frame, cam).frame
-        lv = vision.levels(frame)
-        jaws = vision.find_jaws(frame, lv, cam)
-        plunger = vision.plunger_front(frame, jaws)
-        measured: dict[str, Any] = {"phase": self.phase, "plunger_u": plunger}
-        if self.home is None:
-            self.home = plunger
-        if self.phase == "open":
-            g2 = vision.gap(frame, cam, jaws, lv).gap * res
-            measured["gap"] = g2
-            if g2 < loop.object_length + cfg.release.opening:
-                return Step(Command(jaw=cfg.release.jaw_velocity), False, measured)
-            self.phase = "push"
-        if self.phase == "push":
-            # Push until the plunger is past the tips and the images show the object free of both jaws.
-            if plunger < jaws.front_u + cfg.release.push_beyond / res or vision.object_touches_jaws(frame, jaws):
-                return Step(Command(plunger=cfg.release.plunger_velocity), False, measured)
-            self.phase = "retract"
-        if plunger > self.home + 1.0:
-            return Step(Command(plunger=-cfg.gripper.plunger.max_velocity), False, measured)
-        return Step(STOP, True, measured)
 
 
 def episode_stages() -> list[StageBase]:

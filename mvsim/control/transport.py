@@ -19,7 +19,8 @@ import numpy as np
 
 from mvsim.control.controllers import make_controller
 from mvsim.control.episode import Loop, StageBase, Step
-from mvsim.control.stages import CameraControl, ForceControl, GripperPosition, Hold, JawPosition, Release, _ForceLoop, _Settle
+from mvsim.control.release import Release
+from mvsim.control.stages import CameraControl, ForceControl, GripperPosition, Hold, JawPosition, _ForceLoop, _Settle
 from mvsim.schema import Stage
 
 

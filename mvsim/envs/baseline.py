@@ -14,7 +14,8 @@ from __future__ import annotations
 import numpy as np
 
 from mvsim.control.episode import StageBase
-from mvsim.control.stages import ForceControl, Hold, JawPosition, Release
+from mvsim.control.release import Release
+from mvsim.control.stages import ForceControl, Hold, JawPosition
 from mvsim.vision.pipeline import Vision
 
 

@@ -371,13 +371,15 @@ def moving(table: pd.DataFrame):
 
 # -- pick and place ----------------------------------------------------------------------------------
 def pick_place(table: pd.DataFrame):
-    """The pick-and-place study: where the transport left the held object and where it came to rest."""
+    """The pick-and-place study: where the transport left the held object and where it came to rest, per release."""
     fig, axes = _fig(1, 2, height=2.8)
-    x = table["sample_hz"]
-    axes[0, 0].plot(x, table["transport error [um]"], "o-", ms=3)
+    for k, (release, rows) in enumerate(table.groupby("release", sort=True)):
+        axes[0, 0].plot(rows["sample_hz"], rows["transport error [um]"], "o-", ms=3, color=f"C{k}", label=release)
+        axes[0, 1].plot(rows["sample_hz"], rows["placement error after release [um]"], "o-", ms=3, color=f"C{k}", label=release)
     axes[0, 0].set_ylabel("transport error, held (um)")
-    axes[0, 1].plot(x, table["placement error after release [um]"], "o-", ms=3, color="C3")
     axes[0, 1].set_ylabel("placement error after release (um)")
+    axes[0, 1].set_yscale("symlog", linthresh=1.0)  # the plunger's hundreds of um and the vibration's fraction of one
+    axes[0, 1].legend(fontsize=7)
     for ax in axes[0]:
         ax.set_xlabel("sample frequency (Hz)")
     return done(fig)

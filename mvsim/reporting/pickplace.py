@@ -1,13 +1,17 @@
-"""The pick-and-place study (conf/experiment/pick_place.yaml): carry the held object to a place
-through the camera, release it, at each sample rate (paper Sec. 6)."""
+"""The pick-and-place studies: carry the held object to a place through the camera and release it,
+at each sample rate with each release (conf/experiment/pick_place.yaml), and the vibrating release
+at each frequency against the model's (conf/experiment/release_vibration.yaml) (paper Sec. 6)."""
 
 from __future__ import annotations
+
+import math
 
 import pandas as pd
 
 from mvsim.reporting.catalog import Run
 
 LABEL = "pick_place"
+VIBRATION_LABEL = "release_vibration"
 
 
 def pick_place_table(runs: list[Run]) -> pd.DataFrame:
@@ -19,6 +23,7 @@ def pick_place_table(runs: list[Run]) -> pd.DataFrame:
         m = r.metrics.get("pick_place") or {}
         rows.append({
             "sample_hz": int(r.params.get("sample_hz", r.flat.get("sample_hz", 0))),
+            "release": _release(r),
             "transport error [um]": m.get("transport_error_um"),
             "placement error after release [um]": m.get("placement_error_um"),
             "transport time [s]": m.get("transport_time_s"),
@@ -31,4 +36,40 @@ def pick_place_table(runs: list[Run]) -> pd.DataFrame:
         })
     if not rows:
         return pd.DataFrame()
-    return pd.DataFrame(rows).sort_values("sample_hz").reset_index(drop=True)
+    return pd.DataFrame(rows).sort_values(["release", "sample_hz"]).reset_index(drop=True)
+
+
+def _release(r: Run) -> str:
+    method = r.flat.get("release.method", "plunger")
+    return f"vibration {r.flat['release.vibration_frequency'] / 1e3:g} kHz" if method == "vibration" else str(method)
+
+
+def vibration_table(runs: list[Run]) -> pd.DataFrame:
+    """One row per run of the vibration study: the frequency, the model's frequency at which the
+    vibration's force reaches the nominal pull-off, whether the object was let go where it was put."""
+    from mvsim.sim.softobject import mass, pull_off_force, release_frequency
+
+    rows = []
+    for r in runs:
+        if r.params.get("label") != VIBRATION_LABEL or r.metrics is None or r.info.config is None:
+            continue
+        cfg = r.info.cfg
+        drag = 6.0 * math.pi * cfg.medium.viscosity * cfg.object.diameter / 2.0
+        nominal = pull_off_force(cfg.object) * cfg.medium.adhesion_factor
+        spread = cfg.object.adhesion.variation
+        m = r.metrics.get("pick_place") or {}
+        rel = r.metrics.get("release") or {}
+        f_lo, f_hi = (release_frequency(mass(cfg.object), drag, cfg.release.vibration_amplitude, nominal * (1 + s)) for s in (-spread, spread))
+        rows.append({
+            "frequency [kHz]": cfg.release.vibration_frequency / 1e3,
+            "amplitude [um]": cfg.release.vibration_amplitude * 1e6,
+            "model: lets go above [kHz]": f"{f_lo / 1e3:.2f}-{f_hi / 1e3:.2f}",
+            "released": m.get("released"),
+            "placement error after release [um]": m.get("placement_error_um"),
+            "dragged [um]": rel.get("drag_um"),
+            "completed": r.status == "completed",
+            "run": str(r.path),
+        })
+    if not rows:
+        return pd.DataFrame()
+    return pd.DataFrame(rows).sort_values("frequency [kHz]").reset_index(drop=True)

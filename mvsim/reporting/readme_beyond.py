@@ -1,5 +1,5 @@
 """The README's tables of the studies beyond the paper (issue 27), from the report's CSVs:
-autofocus, moving objects, pick and place (:mod:`mvsim.reporting.readme` writes them)."""
+autofocus, moving objects, pick and place and its release (:mod:`mvsim.reporting.readme` writes them)."""
 
 from __future__ import annotations
 
@@ -29,7 +29,16 @@ def pick_place(report: Path, _: Path) -> str | None:
     t = _csv(report, "pick_place")
     if t is None:
         return None
-    keep = ["sample_hz", "transport error [um]", "placement error after release [um]", "transport time [s]", "max force [uN]", "damaged", "stuck to tip"]
+    keep = ["release", "sample_hz", "transport error [um]", "placement error after release [um]", "transport time [s]", "max force [uN]", "damaged", "stuck to tip"]
+    return markdown(keep, [[r[k] for k in keep] for _, r in t.iterrows()])
+
+
+def release_vibration(report: Path, _: Path) -> str | None:
+    """The vibrating release at each frequency, against the model's frequency for the pull-off."""
+    t = _csv(report, "release_vibration")
+    if t is None:
+        return None
+    keep = ["frequency [kHz]", "amplitude [um]", "model: lets go above [kHz]", "released", "placement error after release [um]", "dragged [um]"]
     return markdown(keep, [[r[k] for k in keep] for _, r in t.iterrows()])
 
 

@@ -144,6 +144,8 @@ def _build(runs: list, roots: list[Path], out: Path, doc: Document) -> dict[str,
     write_csv(flow, out / "moving.csv")
     placed = pickplace.pick_place_table(runs)
     write_csv(placed, out / "pick_place.csv")
+    shaken = pickplace.vibration_table(runs)
+    write_csv(shaken, out / "release_vibration.csv")
     rank1, rank4 = robustness.rankings(runs)
     write_csv(rank1, out / "ranking_gripper.csv")
     write_csv(rank4, out / "ranking_force.csv")
@@ -164,8 +166,12 @@ def _build(runs: list, roots: list[Path], out: Path, doc: Document) -> dict[str,
          "holds it. The following error is the true tips-to-object distance from the alignment to the first touch.", rel(flow), "moving.csv", 3),
         ("Pick and place (beyond the paper, Sec. 6)", "conf/experiment/pick_place.yaml: after the hold the stage carries the object 180 um to "
          "place.position through the camera (the camera model maps the place into the image), the force loop closed and the jaws' faces' friction (0.3) "
-         "carrying it; then the paper's release (jaws open, the plunger pushes). Transport error: held, at the transport's end; placement error: at rest "
-         "after the release.", rel(placed), "pick_place.csv", 1),
+         "carrying it; then the paper's release (jaws open, the plunger pushes) or the jaws open vibrating (release.method=vibration, 1 um at 5 kHz). "
+         "Transport error: held, at the transport's end; placement error: at rest after the release.", rel(placed), "pick_place.csv", 2),
+        ("Releasing by vibration: the frequency that lets go", "conf/experiment/release_vibration.yaml: pick and place at 30 Hz, the jaws opening while "
+         "vibrating 1 um at each frequency. A tip's bond lets go once the force that makes the object follow the vibration, A w sqrt((m w)^2 + c^2) "
+         "(m: the object's mass, c: its Stokes drag), reaches its pull-off; the model's frequency for the nominal pull-off, +-object.adhesion.variation. "
+         "Below it a tip drags the object off the place.", rel(shaken), "release_vibration.csv", 1),
         ("Autofocus after the zoom (beyond the paper, Sec. 6)", "conf/experiment/autofocus.yaml: the microscope's lens starts with the plane in focus off the "
          "object's by the offset (the zoomed view's depth of field: 170 um blur by 8.5 px) and searches its focus distance on the frames alone, one frame a lens "
          "position (mvsim.control.autofocus); the focus error is the true distance of the plane in focus from the object's equator where the search left it.",

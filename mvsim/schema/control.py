@@ -120,8 +120,16 @@ class HoldConfig:
 
 @dataclass
 class ReleaseConfig:
-    """Stage 6: open the jaws, push the object off with the plunger, retract it."""
+    """Stage 6: open the jaws, and push the object off with the plunger (then retract it) or shake it off.
 
+    ``method``: ``plunger`` (the paper's) or ``vibration``: the jaws open vibrating, and a tip's
+    bond lets go once the force that makes the object follow the tip's vibration reaches its
+    pull-off (inertial release; :func:`mvsim.sim.softobject.vibration_force`).
+    """
+
+    method: str = "plunger"  # "plunger" or "vibration"
+    vibration_amplitude: float = 1e-6  # m, each jaw's peak displacement while it vibrates
+    vibration_frequency: float = 5e3  # Hz
     opening: float = 120e-6  # m, gap beyond the object length the jaws open to
     jaw_velocity: float = 0.2e-3  # m/s, slow enough that adhesion can drag the object along
     push_beyond: float = 100e-6  # m, plunger face past the tips' front

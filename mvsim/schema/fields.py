@@ -46,7 +46,7 @@ FIELDS: dict[str, tuple[str, str]] = {
     "measured.face_right_px": ("px", "the right (lower in the image) jaw's inner face, its two ends in the image, [[u, v], [u, v]]"),
     "measured.object_ends_px": ("px", "the object's ends along the squeeze axis in the image, [[u, v], [u, v]]"),
     # release (stage 6)
-    "measured.phase": ("-", "release phase: open, push, retract"),
+    "measured.phase": ("-", "release phase: open, push, retract (release.method=plunger) or vibrate (vibration)"),
     "measured.plunger_u": ("px", "plunger front along the gripper axis"),
     # ground truth
     "true.tips_x": ("m", "jaw tips' centre, world x"),

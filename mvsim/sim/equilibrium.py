@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import math
 
+from mvsim.sim.bodies import carried
+
 _NEWTON_STEPS = 30  # the 2D solve converges in a few; a bound, not a tolerance knob
 _TOLERANCE = 1e-12  # internal force (uN): the 2D solve's residual, round-off level against uN forces
 _ACCEPT = 1e-9  # relative residual that accepts Newton's answer; beyond it the exact active-set solve decides
@@ -288,3 +290,17 @@ def _balance_across(eq: Equilibrium, tx: float, ty: float, nx: float, ny: float,
         if hi - lo <= 1e-15 * max(1.0, abs(hi)):
             break
     return 0.5 * (lo + hi)
+
+
+def face_grip(contacts: dict, stage_pose: tuple[float, float, float], before: tuple[float, float, float] | None,
+              centre: tuple[float, float], coefficient: float) -> tuple[tuple[float, float], float, float] | None:
+    """The jaws' faces' friction this step (for :func:`held_displacement`): their tangent (world), how far
+    they moved along it at the object's centre, the limit (``coefficient`` x the jaws' normal forces at the
+    step's start); None while no jaw presses. Internal units, poses (x, y, angle) of the stage."""
+    pressing = sum(max(contacts[side].force, 0.0) for side in ("left", "right") if contacts[side].touching)
+    if pressing <= 0.0:
+        return None
+    th = stage_pose[2]
+    tangent = (math.cos(th), math.sin(th))
+    ux, uy = carried(before, stage_pose, centre) if before is not None and before != stage_pose else (0.0, 0.0)
+    return tangent, ux * tangent[0] + uy * tangent[1], coefficient * pressing

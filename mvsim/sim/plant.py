@@ -37,12 +37,12 @@ import pymunk
 
 from mvsim.schema import GripperConfig, MediumConfig, ObjectConfig, SceneConfig
 from mvsim.sim.actuators import make_axes
-from mvsim.sim.bodies import body_origins, carried, distance_outside, gripper_body_parts, penetrations
+from mvsim.sim.bodies import body_origins, distance_outside, gripper_body_parts, penetrations
 from mvsim.sim.geometry import GripperPose, disc_outline, tips_centre, world_scene
 from mvsim.sim.medium import Medium, moves
 from mvsim.sim.scene import Scene
-from mvsim.sim.equilibrium import displacement, held_displacement
-from mvsim.sim.softobject import REST, Contact, ContactLaw, breaks, pull_off_force, settle
+from mvsim.sim.equilibrium import displacement, face_grip, held_displacement
+from mvsim.sim.softobject import REST, Contact, ContactLaw, breaks, mass, pull_off_force, settle, vibration_force
 from mvsim.sim.state import Command, GroundTruth
 
 # Internal units, in SI.
@@ -127,6 +127,8 @@ class Plant:
         self.pull_off = {side: float(pull_off_force(obj) * medium.adhesion_factor * (1.0 + s)) for side, s in zip(_SIDES, spread)}
         edge = {side: float(pull_off_force(obj, edge=True) * medium.adhesion_factor * (1.0 + s)) for side, s in zip(_SIDES, spread)}
         self._contacts = {name: Contact(self.pull_off.get(name, 0.0) / FORCE, edge.get(name, 0.0) / FORCE) for name in _PARTS}
+        # What a vibrating jaw must move: the object's mass, kg, and its Stokes drag in the medium, N s/m.
+        self._mass, self._stokes = mass(obj), 6.0 * math.pi * medium.viscosity * obj.diameter / 2.0
         self._force_now = self._force_mean = self._force_peak = _NO_FORCE
 
     # -- stepping ---------------------------------------------------------------------------
@@ -138,6 +140,9 @@ class Plant:
     def step(self, command: Command) -> None:
         """Apply ``command`` for one control period (all substeps)."""
         self._axes.command((command.vx, command.vy, command.omega, command.jaw, command.plunger))
+        shake = vibration_force(self._mass, self._stokes, command.vibration_amplitude, command.vibration_frequency) / FORCE if command.vibration_amplitude else 0.0
+        for side in _SIDES:
+            self._contacts[side].shake = shake
         near = self._within_reach()
         if not near and self._at_rest() and not self._may_stop() and self._medium is None:
             self._advance_free()
@@ -165,6 +170,9 @@ class Plant:
         contacts, law, rng = self._contacts, self._law, self._range
         K, memory, decay = law.K, law.memory, law.decay
         geometry = penetrations(self._shapes, self._corners, self._stage_pose, self._jaw_gap, self._plunger_pos, self._centre, self._radius, near)
+        if contacts["left"].shake:
+            for side in _SIDES:
+                contacts[side].shaken_off()  # the vibration alone pulls harder than the bond holds
         terms = []
         for name, p, nx, ny, edge in geometry:
             c = contacts[name]
@@ -174,7 +182,7 @@ class Plant:
         if self._medium is not None:
             c, fx, fy = self._medium.pull(self._centre[0] * LENGTH, self._centre[1] * LENGTH, t)
             drag = (c / STIFFNESS, fx / FORCE, fy / FORCE)
-        held = self._grip(before) if self._tip_friction else None
+        held = face_grip(contacts, self._stage_pose, before, self._centre, self._tip_friction) if self._tip_friction else None
         while True:
             dx, dy = displacement(terms, self._friction, drag) if held is None else held_displacement(terms, self._friction, drag, *held)
             # A bond pulled open past its cohesive zone lets go within the step: solve again without it.
@@ -205,17 +213,6 @@ class Plant:
         s, co = math.sin(th), math.cos(th)
         # Along each jaw's inward normal (towards the gripper axis): the squeeze it applies.
         return (left.force * (left.normal[0] * s - left.normal[1] * co), -right.force * (right.normal[0] * s - right.normal[1] * co))
-
-    def _grip(self, before: tuple[float, float, float] | None) -> tuple[tuple[float, float], float, float] | None:
-        """The jaws' faces' friction this step: their tangent (world), how far they moved along it at
-        the object's centre, the limit (coefficient x the jaws' normal forces at the step's start)."""
-        pressing = sum(max(self._contacts[side].force, 0.0) for side in _SIDES if self._contacts[side].touching)
-        if pressing <= 0.0:
-            return None
-        th = self._stage_pose[2]
-        tangent = (math.cos(th), math.sin(th))
-        ux, uy = carried(before, self._stage_pose, self._centre) if before is not None and before != self._stage_pose else (0.0, 0.0)
-        return tangent, ux * tangent[0] + uy * tangent[1], self._tip_friction * pressing
 
     def _at_rest(self) -> bool:
         """The object carries no force, bond or deformation: nothing in it moves by itself."""

@@ -93,6 +93,28 @@ class ContactLaw:
         return StepLaw(self.stiffness + rate + gain, rate + gain, decay, gain)
 
 
+def vibration_force(mass: float, drag: float, amplitude: float, frequency: float) -> float:
+    """The peak force, N, a tip vibrating at ``amplitude`` (m) and ``frequency`` (Hz) must apply to make
+    the object (``mass``, kg, in a medium of Stokes ``drag``, N s/m) follow it: inertia m A w^2 and drag
+    c A w, a quarter period apart, so A w sqrt((m w)^2 + c^2).
+
+    The vibration (kHz) is far faster than the control period and far slower than the object's
+    inertial time under the bond (sqrt(m / k) ~ 5 us), so it enters the quasi-static model only
+    through this force, which the bond must carry on top of its static tension (inertial release:
+    Haliyo, Regnier and Guinot, Mechatronics 13 (2003); Chen et al., J. Micromech. Microeng. 20 (2010)).
+    """
+    w = 2.0 * math.pi * frequency
+    return amplitude * w * math.hypot(mass * w, drag)
+
+
+def release_frequency(mass: float, drag: float, amplitude: float, force: float) -> float:
+    """The frequency, Hz, at which :func:`vibration_force` reaches ``force`` (N): the lowest that shakes a bond of that pull-off loose."""
+    # (m A)^2 w^4 + (c A)^2 w^2 - F^2 = 0, a quadratic in w^2.
+    a, b = (mass * amplitude) ** 2, (drag * amplitude) ** 2
+    w2 = 2.0 * force**2 / (b + math.sqrt(b * b + 4.0 * a * force**2))
+    return math.sqrt(w2) / (2.0 * math.pi)
+
+
 @dataclass(frozen=True)
 class StepLaw:
     """f(u1) = K u1 + A with A = -memory u0 + decay q0; the arm's q1 = decay q0 + gain (u1 - u0)."""
@@ -106,7 +128,7 @@ class StepLaw:
 class Contact:
     """The object's surface where one part meets it: indentation, arm force, bond (internal units)."""
 
-    __slots__ = ("u", "q", "bonded", "pull_off", "edge_pull_off", "on_edge", "separation", "touching", "force", "normal", "elastic")
+    __slots__ = ("u", "q", "bonded", "pull_off", "edge_pull_off", "on_edge", "separation", "touching", "force", "normal", "elastic", "shake")
 
     def __init__(self, pull_off: float, edge_pull_off: float):
         self.u = 0.0  # um, indentation of the surface
@@ -120,12 +142,22 @@ class Contact:
         self.force = 0.0  # uN, on the object along ``normal`` (negative: adhesion pulling)
         self.normal = (0.0, 0.0)  # from the part into the object
         self.elastic = 0.0  # uN, the spring and the arm (the force without the dashpot)
+        self.shake = 0.0  # uN, the part's vibration's peak force on the bond (vibration_force), carried on top
 
     def hold(self) -> float:
         """The tension the contact can carry now, uN."""
         if not self.bonded:
             return 0.0
+        if self.shake:
+            return max((self.edge_pull_off if self.on_edge else self.pull_off) - self.shake, 0.0)
         return self.edge_pull_off if self.on_edge else self.pull_off
+
+    def shaken_off(self) -> bool:
+        """Let go if the part's vibration alone pulls as hard as the bond holds; True if it did."""
+        if self.bonded and self.shake and self.hold() <= 0.0:
+            self.bonded, self.separation = False, 0.0
+            return True
+        return False
 
 
 def breaks(p: float, K: float, A: float, H: float, h_range: float) -> bool:

@@ -16,6 +16,8 @@ class Command:
     omega: float = 0.0  # rad/s, stage rotation
     jaw: float = 0.0  # m/s, each jaw, away from the axis
     plunger: float = 0.0  # m/s
+    vibration_amplitude: float = 0.0  # m, the jaws' vibration (0: none), each jaw's peak displacement
+    vibration_frequency: float = 0.0  # Hz
 
 
 @dataclass(frozen=True)

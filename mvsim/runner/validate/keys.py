@@ -13,8 +13,8 @@ from mvsim.runner.validate.limits import (
     ADHESION_MODELS,
     MAX_ADHESION_RANGE,
     MAX_ANGULAR_VELOCITY,
-    MAX_BLUR_SIGMA,
     MAX_AXIS_FRAMES,
+    MAX_BLUR_SIGMA,
     MAX_CONTACT_CLEARANCE_PX,
     MAX_CREEP_ELEMENTS,
     MAX_CREEP_FACTOR,
@@ -25,12 +25,12 @@ from mvsim.runner.validate.limits import (
     MAX_DROP_RATE,
     MAX_DURATION,
     MAX_EXPOSURE,
-    MAX_F_NUMBER,
     MAX_FILTER_SIZE,
     MAX_FOCAL_LENGTH,
     MAX_FORCE,
     MAX_FRICTION,
     MAX_FULL_WELL,
+    MAX_F_NUMBER,
     MAX_GAIN,
     MAX_HYSTERESIS_RATE,
     MAX_LABEL,
@@ -42,8 +42,8 @@ from mvsim.runner.validate.limits import (
     MAX_PERIODS,
     MAX_PHYSICS_STEP,
     MAX_PIEZO_GAIN,
-    MAX_PIXEL_SIZE,
     MAX_PIXELS,
+    MAX_PIXEL_SIZE,
     MAX_POSITION,
     MAX_READ_NOISE,
     MAX_RELAXATION_TIME,
@@ -59,17 +59,20 @@ from mvsim.runner.validate.limits import (
     MAX_SWEEP_JOBS,
     MAX_TIME_CONSTANT,
     MAX_VELOCITY,
+    MAX_VIBRATION_AMPLITUDE,
+    MAX_VIBRATION_FREQUENCY,
     MAX_WORK_OF_ADHESION,
     MIN_ADHESION_RANGE,
     MIN_DENSITY,
-    MIN_F_NUMBER,
     MIN_FOCAL_LENGTH,
+    MIN_F_NUMBER,
     MIN_IMAGE_SIDE,
     MIN_PHYSICS_STEP,
     MIN_PIXEL_SIZE,
     MIN_SAMPLE_HZ,
     MIN_SIZE,
     MIN_VELOCITY,
+    RELEASE_METHODS,
     SENSOR_MODELS,
 )
 from mvsim.runner.validate.work import _sci
@@ -305,6 +308,10 @@ def _stage_keys(cfg: Config) -> None:
     _duration("force_control.timeout", fc.timeout)
     _duration("hold.duration", cfg.hold.duration)
     r = cfg.release
+    if r.method not in RELEASE_METHODS:
+        raise ConfigError("release.method", f"must be one of {', '.join(RELEASE_METHODS)} (got {r.method!r})")
+    _positive("release.vibration_amplitude", r.vibration_amplitude, MAX_VIBRATION_AMPLITUDE, "m")
+    _positive("release.vibration_frequency", r.vibration_frequency, MAX_VIBRATION_FREQUENCY, "Hz")
     _positive("release.opening", r.opening, MAX_SIZE, "m")
     _speed("release.jaw_velocity", r.jaw_velocity)
     _positive("release.push_beyond", r.push_beyond, MAX_SIZE, "m")
