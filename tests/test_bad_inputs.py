@@ -113,6 +113,9 @@ CONFIG_CASES = [
     ("place.band_px=0", "place.band_px"),
     ("place.settle_time=1e3", "place.settle_time"),
     ("place.timeout=0", "place.timeout"),
+    ("place.angle=4", "place.angle"),
+    ("place.angle_band=0", "place.angle_band"),
+    ("place.angular_gain=-1", "place.angular_gain"),
     ("task=pick_place", "object.tip_friction"),
     ("stop_after=transport", "stop_after"),
     # -- autofocus (issue 27)

@@ -19,7 +19,7 @@ def _run(config, *overrides):
     loop = Loop(cfg, vbfm.PAPER, Memory())
     completed, failed, reason = loop.run(pick_place_stages(), cfg.stop_after)
     df = to_frame(loop.recorder.records)
-    return cfg, completed, reason, df, M.pick_place(df, cfg.place.position, cfg.object.max_force)
+    return cfg, completed, reason, df, M.pick_place(df, cfg.place.position, cfg.object.max_force, cfg.place.angle, cfg.gripper.angle)
 
 
 def test_the_transport_carries_the_held_object_to_the_place_through_the_camera(config):
@@ -98,3 +98,26 @@ def test_a_vibrating_release_lets_go_only_above_the_bonds_frequency(config, fact
     else:
         assert not m["released"] and rel["stuck_to_tip"] and rel["drag_um"] > 20.0, (m, rel)
         assert m["placement_error_um"] > 20.0, m
+
+
+def test_the_transport_turns_the_held_object_to_the_place_angle(config):
+    """place.angle: the gripper turns about the tips on the axis angle the vision measures (through
+    the camera model); the held object turns with the jaws (their faces' friction outweighs the
+    substrate's), and ends within the angle band of the asked attitude, at the place."""
+    cfg, completed, reason, df, m = _run(config, "stop_after=transport", "place.angle=0.2")
+    assert completed, reason
+    assert m["placement_angle_error_rad"] < 2e-3, m
+    assert m["transport_error_um"] < 1.0, m
+    rows = df[df["stage"] == "transport"]
+    assert (rows["command.omega"] != 0).any()
+    assert abs(rows["measured.heading_error"].iloc[-1]) <= cfg.place.angle_band
+    # The metric measures the object's own turn: asked for none, the same run is 0.2 rad off.
+    unasked = M.pick_place(df, cfg.place.position, cfg.object.max_force, None, cfg.gripper.angle)
+    assert unasked["placement_angle_error_rad"] == pytest.approx(0.2, abs=2e-3)
+    # Turned about the tips: the held object never left the zoomed view's middle.
+    assert (rows["true.error_x"].abs() < 50e-6).all() and (rows["true.error_y"].abs() < 50e-6).all()
+
+
+def test_without_a_turn_the_attitude_is_kept(config):
+    *_, m = _run(config, "stop_after=transport")
+    assert m["placement_angle_error_rad"] == 0.0

@@ -16,6 +16,7 @@ FIELDS = [
     Param("camera_control.tracking", "camera follows the object", "", kind="switch"),
     Param("place.position", "place x", "mm", 1e3, 4.5, 5.5, 0.01, index=0),
     Param("place.position", "place y", "mm", 1e3, -0.6, 0.2, 0.01, index=1),
+    Param("place.angle", "place attitude (empty: not turned)", "rad", 1, -0.5, 0.5, 0.01),
 ]
 # The Force, hold, release tab's release method (issue 27): the paper's plunger, or the jaws vibrating as they open.
 RELEASE = [

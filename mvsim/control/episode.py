@@ -171,8 +171,9 @@ class Loop:
                 "bonded_right": truth.bonded[1],
                 "plunger": truth.pose.plunger,
                 "plunger_contact": truth.plunger_contact,
+                "object_angle": truth.object_angle,
             },
-            "command": {"vx": step.command.vx, "vy": step.command.vy, "jaw": step.command.jaw, "plunger": step.command.plunger},
+            "command": {"vx": step.command.vx, "vy": step.command.vy, "omega": step.command.omega, "jaw": step.command.jaw, "plunger": step.command.plunger},
             "controller": step.controller,
             "camera": {"focal_length": cam.focal_length, "depth": cam.depth, "resolution": res},
         }

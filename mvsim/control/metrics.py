@@ -234,11 +234,12 @@ def tracking(df: pd.DataFrame) -> dict[str, Any]:
     }
 
 
-def pick_place(df: pd.DataFrame, place: list[float], max_force: float) -> dict[str, Any]:
+def pick_place(df: pd.DataFrame, place: list[float], max_force: float, angle: float | None = None, start_angle: float = 0.0) -> dict[str, Any]:
     """Pick and place: how far from ``place`` (world x, y, m) the transport left the held object and
     where it came to rest once released, um; whether it was let go; whether any squeeze passed
-    ``max_force`` (N); the transport's time.
-    The object is a disc with no rotation of its own: its attitude has no error to measure (None)."""
+    ``max_force`` (N); the transport's time. The attitude: the turn the object took from the
+    transport's start to its rest, against the turn asked (``angle`` - ``start_angle``, the place's
+    attitude of the grasp axis against the gripper's, rad; none asked when ``angle`` is None), rad."""
     rows = stage_rows(df, "transport")
     if rows.empty:
         return {}
@@ -251,7 +252,8 @@ def pick_place(df: pd.DataFrame, place: list[float], max_force: float) -> dict[s
         # Where the transport left it, held (the stage's accuracy), and where it came to rest once released.
         "transport_error_um": float(math.hypot(end["true.object_x"] - place[0], end["true.object_y"] - place[1])) * UM,
         "placement_error_um": float(math.hypot(last["true.object_x"] - place[0], last["true.object_y"] - place[1])) * UM,
-        "placement_angle_error_rad": None,
+        "placement_angle_error_rad": abs(math.remainder(float(last["true.object_angle"] - rows["true.object_angle"].iloc[0])
+                                                        - (0.0 if angle is None else angle - start_angle), 2.0 * math.pi)),
         "released": free,
         "damaged": bool(df["true.contact_force_peak"].max() > max_force),
         "max_force_uN": float(df["true.contact_force_peak"].max()) * UN,

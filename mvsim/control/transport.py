@@ -5,7 +5,10 @@ there (``task=pick_place``).
 
 The place is a world point; the camera model (the calibration: focal length, pixel size, pose)
 maps it into the image, and the stage is driven on the error between it and the object's centre
-as the vision measures it in each frame, like gripper positioning. The jaws' faces' friction
+as the vision measures it in each frame, like gripper positioning. With ``place.angle`` the
+stage also turns the gripper to that attitude, on the axis angle the vision measures (mapped
+into the world by the camera model), about the tips: the stage's own rotation axis is ``reach``
+behind them, so its translation carries them back (the stage's kinematics). The jaws' faces' friction
 (``object.tip_friction``) is what carries the object along them: without it a grasp could only
 push it across.
 """
@@ -39,6 +42,7 @@ class Transport(_ForceLoop):
         self.cy = make_controller(cfg.controller.gripper, loop.hz, limit)
         self.settle = _Settle(cfg.place.settle_time, loop.period)
         self.place = np.array([[cfg.place.position[0], cfg.place.position[1], cfg.object.position[2]]])
+        self.angle = cfg.place.angle  # rad, world; None: no turn
 
     def step(self, loop: Loop, frame: np.ndarray) -> Step:
         force, measured, view, lv = self.measure_view(loop, frame)  # one view and its levels for the force and the object
@@ -52,12 +56,34 @@ class Transport(_ForceLoop):
         speed = math.hypot(vx, vy)
         if speed > loop.cfg.place.max_velocity:
             vx, vy = vx * loop.cfg.place.max_velocity / speed, vy * loop.cfg.place.max_velocity / speed
-        done = self.settle.update(max(abs(eu), abs(ev)) <= loop.cfg.place.band_px)
+        omega, turned = 0.0, True
+        if self.angle is not None:
+            heading = world_angle(cam, self.place, view.angle)
+            error = math.remainder(self.angle - heading, 2.0 * math.pi)
+            limit = loop.cfg.gripper.rotation.max_velocity
+            omega = max(-limit, min(limit, loop.cfg.place.angular_gain * error))
+            # About the tips: the stage's origin, reach behind them, moves so that they stay.
+            reach = loop.cfg.gripper.reach
+            vx, vy = vx + omega * reach * math.sin(heading), vy - omega * reach * math.cos(heading)
+            turned = abs(error) <= loop.cfg.place.angle_band
+            measured.update({"heading": heading, "heading_error": error})
+        done = self.settle.update(max(abs(eu), abs(ev)) <= loop.cfg.place.band_px and turned)
         command = self.command(loop, force)
         if not done:
-            command = replace(command, vx=vx, vy=vy)
+            command = replace(command, vx=vx, vy=vy, omega=omega)
         measured.update({"object_u": ou, "object_v": ov, "place_u": pu, "place_v": pv, "place_error_u_px": eu, "place_error_v_px": ev})
         return Step(command, done, measured)
+
+
+def world_angle(cam, at: np.ndarray, image_angle: float) -> float:
+    """The world angle, rad, of a direction at ``image_angle`` (rad, from +u towards +v) in the image
+    near world point ``at`` (1, 3): the camera model's local map from the world plane to the image, inverted."""
+    step = 1e-4  # m: the map is affine over the view at this scale (a pinhole above the plane)
+    pts = np.vstack([at, at + [[step, 0.0, 0.0]], at + [[0.0, step, 0.0]]])
+    uv = np.asarray(cam.project3d(pts), dtype=float)
+    jac = np.column_stack([uv[1] - uv[0], uv[2] - uv[0]]) / step  # px per m: columns d(u, v)/dx, d(u, v)/dy
+    dx, dy = np.linalg.solve(jac, [math.cos(image_angle), math.sin(image_angle)])
+    return math.atan2(dy, dx)
 
 
 def pick_place_stages() -> list[StageBase]:

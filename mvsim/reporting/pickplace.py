@@ -26,6 +26,7 @@ def pick_place_table(runs: list[Run]) -> pd.DataFrame:
             "release": _release(r),
             "transport error [um]": m.get("transport_error_um"),
             "placement error after release [um]": m.get("placement_error_um"),
+            "attitude error [mrad]": None if m.get("placement_angle_error_rad") is None else m["placement_angle_error_rad"] * 1e3,
             "transport time [s]": m.get("transport_time_s"),
             "max force [uN]": m.get("max_force_uN"),
             "damaged": m.get("damaged"),

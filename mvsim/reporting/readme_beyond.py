@@ -29,7 +29,7 @@ def pick_place(report: Path, _: Path) -> str | None:
     t = _csv(report, "pick_place")
     if t is None:
         return None
-    keep = ["release", "sample_hz", "transport error [um]", "placement error after release [um]", "transport time [s]", "max force [uN]", "damaged", "stuck to tip"]
+    keep = ["release", "sample_hz", "transport error [um]", "placement error after release [um]", "attitude error [mrad]", "transport time [s]", "max force [uN]", "damaged", "stuck to tip"]
     return markdown(keep, [[r[k] for k in keep] for _, r in t.iterrows()])
 
 

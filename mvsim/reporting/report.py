@@ -165,9 +165,10 @@ def _build(runs: list, roots: list[Path], out: Path, doc: Document) -> dict[str,
          "Kalman filter's estimate and follows its velocity until the jaws touch, with or without the camera moving along; the jaws' faces' friction (0.3) "
          "holds it. The following error is the true tips-to-object distance from the alignment to the first touch.", rel(flow), "moving.csv", 3),
         ("Pick and place (beyond the paper, Sec. 6)", "conf/experiment/pick_place.yaml: after the hold the stage carries the object 180 um to "
-         "place.position through the camera (the camera model maps the place into the image), the force loop closed and the jaws' faces' friction (0.3) "
+         "place.position, turning it 0.2 rad about the tips to place.angle on the measured gripper axis, through the camera (the camera model maps the place into the image), the force loop closed and the jaws' faces' friction (0.3) "
          "carrying it; then the paper's release (jaws open, the plunger pushes) or the jaws open vibrating (release.method=vibration, 1 um at 5 kHz). "
-         "Transport error: held, at the transport's end; placement error: at rest after the release.", rel(placed), "pick_place.csv", 2),
+         "Transport error: held, at the transport's end; placement error: at rest after the release; attitude error: the object's turn "
+         "against the turn asked.", rel(placed), "pick_place.csv", 2),
         ("Releasing by vibration: the frequency that lets go", "conf/experiment/release_vibration.yaml: pick and place at 30 Hz, the jaws opening while "
          "vibrating 1 um at each frequency. A tip's bond lets go once the force that makes the object follow the vibration, A w sqrt((m w)^2 + c^2) "
          "(m: the object's mass, c: its Stokes drag), reaches its pull-off; the model's frequency for the nominal pull-off, +-object.adhesion.variation. "

@@ -245,7 +245,7 @@ def episode_metrics(cfg: Config, loop: Loop, completed: bool, failed: str | None
             # Only a run that focuses has the section: the others' metrics stay as they were.
             **({"autofocus": M.autofocus(df, cfg.object.position[2]) or None} if cfg.camera.autofocus.method != "none" else {}),
             **({"tracking": M.tracking(df) or None} if moves(cfg.object.motion) else {}),
-            **({"pick_place": M.pick_place(df, cfg.place.position, cfg.object.max_force) or None} if cfg.task.name == "pick_place" else {}),
+            **({"pick_place": M.pick_place(df, cfg.place.position, cfg.object.max_force, cfg.place.angle, cfg.gripper.angle) or None} if cfg.task.name == "pick_place" else {}),
         }
     )
 

@@ -67,6 +67,10 @@ class PlaceConfig:
     """Pick and place (task=pick_place): where the transport stage carries the held object, and how."""
 
     position: List[float] = field(default_factory=lambda: [5.05e-3, -0.1e-3])  # m, world (x, y): 150 um back along the gripper axis, 100 um across it
+    # rad, world: the grasp axis' attitude at the place (the gripper turned about the tips to it); None: not turned.
+    angle: Optional[float] = None
+    angle_band: float = 1e-3  # rad: the transport ends once the measured axis is within it (and the place within band_px)
+    angular_gain: float = 4.0  # 1/s, the turn's proportional law on the measured angle error
     max_velocity: float = 0.3e-3  # m/s, the stage's speed while carrying
     band_px: float = 0.5  # px of the zoomed camera: the transport ends once inside for settle_time
     settle_time: float = 0.2  # s

@@ -46,6 +46,8 @@ FIELDS: dict[str, tuple[str, str]] = {
     "measured.face_right_px": ("px", "the right (lower in the image) jaw's inner face, its two ends in the image, [[u, v], [u, v]]"),
     "measured.object_ends_px": ("px", "the object's ends along the squeeze axis in the image, [[u, v], [u, v]]"),
     # release (stage 6)
+    "measured.heading": ("rad", "transport with place.angle: the gripper axis' world angle, from the measured axis through the camera model"),
+    "measured.heading_error": ("rad", "transport: place.angle minus the measured heading"),
     "measured.phase": ("-", "release phase: open, push, retract (release.method=plunger) or vibrate (vibration)"),
     "measured.plunger_u": ("px", "plunger front along the gripper axis"),
     # ground truth
@@ -73,9 +75,11 @@ FIELDS: dict[str, tuple[str, str]] = {
     "true.bonded_right": ("bool", "the object adheres to the right jaw"),
     "true.plunger": ("m", "plunger extension"),
     "true.plunger_contact": ("bool", "the plunger presses on the object"),
+    "true.object_angle": ("rad", "the object's attitude, world: a mark on it, 0 along x at the start; it turns with the jaws while their faces' friction holds it"),
     # commands
     "command.vx": ("m/s", "stage velocity, world x"),
     "command.vy": ("m/s", "stage velocity, world y"),
+    "command.omega": ("rad/s", "stage rotation, counterclockwise in the world"),
     "command.jaw": ("m/s", "each jaw's velocity, positive opens"),
     "command.plunger": ("m/s", "plunger velocity, positive extends"),
     # camera of the period

@@ -304,3 +304,13 @@ def face_grip(contacts: dict, stage_pose: tuple[float, float, float], before: tu
     tangent = (math.cos(th), math.sin(th))
     ux, uy = carried(before, stage_pose, centre) if before is not None and before != stage_pose else (0.0, 0.0)
     return tangent, ux * tangent[0] + uy * tangent[1], coefficient * pressing
+
+
+def turns_held(contacts: dict, coefficient: float, substrate_friction: float) -> bool:
+    """Whether the jaws turning carry the held object's attitude along: both press on it and their
+    faces' friction (``coefficient`` x their normal forces, at its rim) outweighs the substrate's
+    (``substrate_friction``, taken at the rim too: a bound, the pivoting friction of a small patch is less)."""
+    left, right = contacts["left"], contacts["right"]
+    if not (left.touching and right.touching):
+        return False
+    return coefficient * (max(left.force, 0.0) + max(right.force, 0.0)) > substrate_friction

@@ -41,7 +41,7 @@ from mvsim.sim.bodies import body_origins, distance_outside, gripper_body_parts,
 from mvsim.sim.geometry import GripperPose, disc_outline, tips_centre, world_scene
 from mvsim.sim.medium import Medium, moves
 from mvsim.sim.scene import Scene
-from mvsim.sim.equilibrium import displacement, face_grip, held_displacement
+from mvsim.sim.equilibrium import displacement, face_grip, held_displacement, turns_held
 from mvsim.sim.softobject import REST, Contact, ContactLaw, breaks, mass, pull_off_force, settle, vibration_force
 from mvsim.sim.state import Command, GroundTruth
 
@@ -115,6 +115,7 @@ class Plant:
         # The object.
         self._radius = obj.diameter / 2.0 / LENGTH
         self._centre = (obj.position[0] / LENGTH, obj.position[1] / LENGTH)
+        self._attitude = 0.0  # rad, world (GroundTruth.object_angle)
         self._outline: tuple[tuple, np.ndarray] | None = None  # the last outline built, and for which state
         self._friction = obj.substrate_friction / FORCE
         self._tip_friction = float(obj.tip_friction)  # Coulomb coefficient at the jaws' faces
@@ -140,9 +141,8 @@ class Plant:
     def step(self, command: Command) -> None:
         """Apply ``command`` for one control period (all substeps)."""
         self._axes.command((command.vx, command.vy, command.omega, command.jaw, command.plunger))
-        shake = vibration_force(self._mass, self._stokes, command.vibration_amplitude, command.vibration_frequency) / FORCE if command.vibration_amplitude else 0.0
-        for side in _SIDES:
-            self._contacts[side].shake = shake
+        shake = vibration_force(self._mass, self._stokes, command.vibration_amplitude, command.vibration_frequency) if command.vibration_amplitude else 0.0
+        self._contacts["left"].shake = self._contacts["right"].shake = shake / FORCE
         near = self._within_reach()
         if not near and self._at_rest() and not self._may_stop() and self._medium is None:
             self._advance_free()
@@ -170,9 +170,9 @@ class Plant:
         contacts, law, rng = self._contacts, self._law, self._range
         K, memory, decay = law.K, law.memory, law.decay
         geometry = penetrations(self._shapes, self._corners, self._stage_pose, self._jaw_gap, self._plunger_pos, self._centre, self._radius, near)
-        if contacts["left"].shake:
-            for side in _SIDES:
-                contacts[side].shaken_off()  # the vibration alone pulls harder than the bond holds
+        if contacts["left"].shake:  # a bond the vibration alone pulls harder than it holds lets go
+            contacts["left"].shaken_off()
+            contacts["right"].shaken_off()
         terms = []
         for name, p, nx, ny, edge in geometry:
             c = contacts[name]
@@ -206,6 +206,8 @@ class Plant:
         if dx or dy:
             cx, cy = self._centre
             self._centre = (cx + dx, cy + dy)
+        if before is not None and before[2] != self._stage_pose[2] and turns_held(contacts, self._tip_friction, self._friction):
+            self._attitude += self._stage_pose[2] - before[2]
         left, right = contacts["left"], contacts["right"]
         if not (left.force or right.force):
             return _NO_FORCE
@@ -363,6 +365,7 @@ class Plant:
             bonded=(left.bonded, right.bonded),
             plunger_contact=plunger.touching and plunger.force > 0.0,
             velocity=Command(vx * VELOCITY, vy * VELOCITY, w / TIME, vj * VELOCITY, vp * VELOCITY),
+            object_angle=self._attitude,
         )
 
 

@@ -38,6 +38,7 @@ class GroundTruth:
     bonded: tuple[bool, bool]  # left, right tip holding the object by adhesion
     plunger_contact: bool
     velocity: Command  # the actuators' actual velocities
+    object_angle: float = 0.0  # rad, world: the object's attitude (a mark on it, 0 along x at the start; it turns with the jaws that hold it)
 
     @property
     def force(self) -> float:

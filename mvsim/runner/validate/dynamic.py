@@ -87,6 +87,10 @@ def place_keys(cfg: Config) -> None:
     _positive("place.band_px", p.band_px, 100.0, "px")
     _positive("place.settle_time", p.settle_time, 60.0, "s")
     _positive("place.timeout", p.timeout, 600.0, "s")
+    if p.angle is not None:
+        _bounded("place.angle", p.angle, -math.pi, math.pi, "rad")
+    _positive("place.angle_band", p.angle_band, 0.1, "rad")
+    _positive("place.angular_gain", p.angular_gain, 100.0, "1/s")
     _positive("object.max_force", cfg.object.max_force, 1.0, "N")
     if cfg.stop_after == Stage.transport and cfg.task.name != "pick_place":
         raise ConfigError("stop_after", "transport is pick and place's stage: needs task=pick_place")
