@@ -73,9 +73,10 @@ def test_vibration_force_is_inertia_and_drag_a_quarter_period_apart():
 
 
 def _threshold(cfg, loop):
+    from mvsim.sim.medium import stokes_drag
     from mvsim.sim.softobject import mass, release_frequency
 
-    drag = 6 * math.pi * cfg.medium.viscosity * cfg.object.diameter / 2
+    drag = stokes_drag(cfg.medium, cfg.object.diameter / 2)
     return [release_frequency(mass(cfg.object), drag, cfg.release.vibration_amplitude, loop.plant.pull_off[s]) for s in ("left", "right")]
 
 

@@ -234,6 +234,31 @@ def tracking(df: pd.DataFrame) -> dict[str, Any]:
     }
 
 
+def diffusion(df: pd.DataFrame, expected: float) -> dict[str, Any]:
+    """A thermally agitated object while nothing touches it (before the first touch): its diffusion
+    coefficient from the mean squared step per period (<dx^2 + dy^2> = 4 D dt) against ``expected``
+    (Stokes-Einstein, m^2/s), um^2/s; the steps it is estimated from (its relative error is about
+    one over their square root); the RMS step and the distance it wandered, um."""
+    if df.empty or "true.contact_left" not in df:
+        return {}
+    touching = df["true.contact_left"].to_numpy(bool) | df["true.contact_right"].to_numpy(bool) | df["true.plunger_contact"].to_numpy(bool)
+    first = int(np.argmax(touching)) if touching.any() else len(df)
+    free = df.iloc[:first]
+    if len(free) < 3:
+        return {}
+    steps = np.diff(free[["true.object_x", "true.object_y"]].to_numpy(), axis=0)
+    dt = np.diff(free["t"].to_numpy())
+    sq = np.sum(steps * steps, axis=1)
+    xy = free[["true.object_x", "true.object_y"]].to_numpy()
+    return {
+        "diffusion_model_um2_s": expected * UM * UM,
+        "diffusion_measured_um2_s": float(np.mean(sq / (4.0 * dt))) * UM * UM,
+        "steps": int(sq.size),
+        "rms_step_um": float(np.sqrt(np.mean(sq))) * UM,
+        "wander_um": float(np.hypot(*(xy[-1] - xy[0]))) * UM,
+    }
+
+
 def pick_place(df: pd.DataFrame, place: list[float], max_force: float, angle: float | None = None, start_angle: float = 0.0) -> dict[str, Any]:
     """Pick and place: how far from ``place`` (world x, y, m) the transport left the held object and
     where it came to rest once released, um; whether it was let go; whether any squeeze passed

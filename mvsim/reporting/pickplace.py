@@ -4,8 +4,6 @@ at each frequency against the model's (conf/experiment/release_vibration.yaml) (
 
 from __future__ import annotations
 
-import math
-
 import pandas as pd
 
 from mvsim.reporting.catalog import Run
@@ -48,6 +46,7 @@ def _release(r: Run) -> str:
 def vibration_table(runs: list[Run]) -> pd.DataFrame:
     """One row per run of the vibration study: the frequency, the model's frequency at which the
     vibration's force reaches the nominal pull-off, whether the object was let go where it was put."""
+    from mvsim.sim.medium import stokes_drag
     from mvsim.sim.softobject import mass, pull_off_force, release_frequency
 
     rows = []
@@ -55,7 +54,7 @@ def vibration_table(runs: list[Run]) -> pd.DataFrame:
         if r.params.get("label") != VIBRATION_LABEL or r.metrics is None or r.info.config is None:
             continue
         cfg = r.info.cfg
-        drag = 6.0 * math.pi * cfg.medium.viscosity * cfg.object.diameter / 2.0
+        drag = stokes_drag(cfg.medium, cfg.object.diameter / 2.0)
         nominal = pull_off_force(cfg.object) * cfg.medium.adhesion_factor
         spread = cfg.object.adhesion.variation
         m = r.metrics.get("pick_place") or {}

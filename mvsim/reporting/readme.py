@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Callable
 
 
-from mvsim.reporting.readme_beyond import autofocus, moving, pick_place, release_vibration
+from mvsim.reporting.readme_beyond import autofocus, brownian, moving, pick_place, release_vibration
 from mvsim.reporting.readme_tables import _csv, _json, fmt, markdown
 
 BLOCK = re.compile(r"(<!-- mvsim:generated (?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /mvsim:generated (?P=name) -->)", re.S)
@@ -296,7 +296,7 @@ def speed_targets(report: Path, benchmarks: Path) -> str | None:
 BLOCKS: dict[str, Callable[[Path, Path], str | None]] = {
     "reproduce": reproduce, "by-rate": by_rate, "gripper-saturation": gripper_saturation, "paper-tables": paper_tables, "calibration": calibration, "materials": materials,
     "convergence": convergence, "physics": physics, "episode": episode, "robustness": robustness, "robustness_effects": robustness_effects, "rankings": rankings,
-    "process": process, "env": env, "tuned_gains": tuned_gains, "speed-targets": speed_targets, "autofocus": autofocus, "moving": moving, "pick_place": pick_place, "release_vibration": release_vibration,
+    "process": process, "env": env, "tuned_gains": tuned_gains, "speed-targets": speed_targets, "autofocus": autofocus, "moving": moving, "pick_place": pick_place, "release_vibration": release_vibration, "brownian": brownian,
 }
 
 

@@ -33,6 +33,15 @@ def pick_place(report: Path, _: Path) -> str | None:
     return markdown(keep, [[r[k] for k in keep] for _, r in t.iterrows()])
 
 
+def brownian(report: Path, _: Path) -> str | None:
+    """The Brownian study: per size and aim, the model's and the recorded diffusion, and the grasp."""
+    t = _csv(report, "brownian")
+    if t is None:
+        return None
+    keep = ["diameter [um]", "predictor", "D model [um^2/s]", "D recorded [um^2/s]", "its error, 1/sqrt(steps) [%]", "RMS step [nm]", "grasped", "force SSE [%]"]
+    return markdown(keep, [[r[k] for k in keep] for _, r in t.iterrows()])
+
+
 def release_vibration(report: Path, _: Path) -> str | None:
     """The vibrating release at each frequency, against the model's frequency for the pull-off."""
     t = _csv(report, "release_vibration")

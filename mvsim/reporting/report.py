@@ -26,7 +26,7 @@ from typing import Any
 
 import pandas as pd
 
-from mvsim.reporting import autofocus, catalog, comparison, materials, moving, paper, pickplace, robustness, tuning
+from mvsim.reporting import autofocus, brownian, catalog, comparison, materials, moving, paper, pickplace, robustness, tuning
 from mvsim.reporting import figures as F
 from mvsim.reporting.catalog import Run
 from mvsim.reporting.document import Document, Figure, Heading, Table, Text, table_from_frame
@@ -140,6 +140,8 @@ def _build(runs: list, roots: list[Path], out: Path, doc: Document) -> dict[str,
     write_csv(mats, out / "materials.csv")
     focus = autofocus.autofocus_table(runs)
     write_csv(focus, out / "autofocus.csv")
+    beads = brownian.brownian_table(runs)
+    write_csv(beads, out / "brownian.csv")
     flow = moving.moving_table(runs)
     write_csv(flow, out / "moving.csv")
     placed = pickplace.pick_place_table(runs)
@@ -164,6 +166,10 @@ def _build(runs: list, roots: list[Path], out: Path, doc: Document) -> dict[str,
          "centre line (Poiseuille) at each speed; the stage aims at the mean of its measured positions (the paper's still object) or at a constant-velocity "
          "Kalman filter's estimate and follows its velocity until the jaws touch, with or without the camera moving along; the jaws' faces' friction (0.3) "
          "holds it. The following error is the true tips-to-object distance from the alignment to the first touch.", rel(flow), "moving.csv", 3),
+        ("Brownian beads of several sizes (beyond the paper, Sec. 5)", "conf/experiment/brownian.yaml: beads of the paper's material at each size "
+         "(conf/object/size/: stiffness ~ E D, reference force ~ E D^2) floating in water, agitated at the Stokes-Einstein rate, grasped with the mean "
+         "of their positions or the Kalman predictor. D recorded: from the path before the first touch, <dx^2 + dy^2> / (4 dt); its statistical error "
+         "is about 1/sqrt(steps).", rel(beads), "brownian.csv", 2),
         ("Pick and place (beyond the paper, Sec. 6)", "conf/experiment/pick_place.yaml: after the hold the stage carries the object 180 um to "
          "place.position, turning it 0.2 rad about the tips to place.angle on the measured gripper axis, through the camera (the camera model maps the place into the image), the force loop closed and the jaws' faces' friction (0.3) "
          "carrying it; then the paper's release (jaws open, the plunger pushes) or the jaws open vibrating (release.method=vibration, 1 um at 5 kHz). "

@@ -30,9 +30,9 @@ from mvsim.data.runio import write_json_atomic
 from mvsim.data.runs import PLAN
 from mvsim.schema.cmdline import EXIT_FAILED, Parser, os_error
 
-EXPERIMENTS = ["gripper_position", "camera_control", "camera_original", "jaw_position", "force_control", "calibration", "stability", "showcase", "original_generation", "stability_microscope", "autofocus", "moving", "pick_place", "release_vibration", "materials", "realistic_controllers", "robustness", "tuned_gains"]
+EXPERIMENTS = ["gripper_position", "camera_control", "camera_original", "jaw_position", "force_control", "calibration", "stability", "showcase", "original_generation", "stability_microscope", "autofocus", "moving", "brownian", "pick_place", "release_vibration", "materials", "realistic_controllers", "robustness", "tuned_gains"]
 STOP_WAIT = 10.0  # s a sweep gets to stop after SIGTERM before it is killed
-STUDIES = ("autofocus", "moving", "pick_place", "release_vibration", "materials", "realistic_controllers", "robustness", "tuned_gains")  # beyond the paper's own experiments
+STUDIES = ("autofocus", "moving", "brownian", "pick_place", "release_vibration", "materials", "realistic_controllers", "robustness", "tuned_gains")  # beyond the paper's own experiments
 # tuned_gains (issue 26): mvsim-tune of the paper's force controller (positional PID) at each sample rate on
 # the ideal and the realistic plant, each study TUNING_TRIALS trials and one run of the presets.
 TUNING_RATES = (10, 20, 30, 40)

@@ -28,7 +28,7 @@ from mvsim.data.runio import write_json_atomic
 from mvsim.imaging.render import Renderer
 from mvsim.runner.preview import cameras
 from mvsim.runner.validate import squeeze_velocity
-from mvsim.sim.medium import moves
+from mvsim.sim.medium import diffusion_coefficient, moves
 from mvsim.schema import Config, ControllerStageConfig, FaultsConfig, ForceControlConfig, GapMethod, HoldConfig, RecordConfig, ReleaseConfig, Stage
 from mvsim.schema.seeding import component_rng
 from mvsim.sim.geometry import aligned_pose, initial_scene
@@ -245,6 +245,7 @@ def episode_metrics(cfg: Config, loop: Loop, completed: bool, failed: str | None
             # Only a run that focuses has the section: the others' metrics stay as they were.
             **({"autofocus": M.autofocus(df, cfg.object.position[2]) or None} if cfg.camera.autofocus.method != "none" else {}),
             **({"tracking": M.tracking(df) or None} if moves(cfg.object.motion) else {}),
+            **({"brownian": M.diffusion(df, diffusion_coefficient(cfg.medium, cfg.object.diameter / 2.0)) or None} if cfg.object.motion.thermal else {}),
             **({"pick_place": M.pick_place(df, cfg.place.position, cfg.object.max_force, cfg.place.angle, cfg.gripper.angle) or None} if cfg.task.name == "pick_place" else {}),
         }
     )
@@ -261,7 +262,7 @@ def format_summary(m: dict[str, Any]) -> str:
         return fmt.format(v) if isinstance(v, (int, float)) else str(v)
 
     lines = [f"completed: {f(m['completed'])}" + ("" if m["completed"] else f"  (failed in {m['failed_stage']}: {m['failure']})")]
-    for section in ("gripper_position", "camera_control", "autofocus", "tracking", "jaw_position", "force_control", "hold", "pick_place", "release"):
+    for section in ("gripper_position", "camera_control", "autofocus", "tracking", "brownian", "jaw_position", "force_control", "hold", "pick_place", "release"):
         values = m.get(section)
         if not values:
             continue
