@@ -58,11 +58,14 @@ def _scrambled_truth(real_truth):
 MOVING = ["medium=water", "object/motion=drift", "object.motion.velocity=[1e-4,0.0]", "object.substrate_friction=0", "object.tip_friction=0.3",
           "gripper_position.predictor=kalman", "stop_after=hold"]
 PICKING = ["task=pick_place", "object.tip_friction=0.3", "stop_after=transport"]
+# A 1 mm/s flow that the camera keeps in view while the stage aligns (it moves with the tips and the object).
+FOLLOWING = ["medium=water", "object/motion=flow", "object.motion.max_velocity=1e-3", "object.substrate_friction=0", "object.tip_friction=0.3",
+             "gripper_position.predictor=kalman", "camera_control.tracking=true", "stop_after=hold", "hold.duration=0.3"]
 SHAKING = ["task=pick_place", "object.tip_friction=0.3", "release.method=vibration", "hold.duration=0.3"]  # through the release
 FOCUSING = ["camera=microscope", "camera.autofocus.method=hill_climb", "camera.autofocus.start_offset=1.1e-4", "stop_after=force_control"]
 
 
-@pytest.mark.parametrize("extra", [[], MOVING, FOCUSING, PICKING, SHAKING], ids=["paper", "moving", "focusing", "picking", "shaking"])
+@pytest.mark.parametrize("extra", [[], MOVING, FOLLOWING, FOCUSING, PICKING, SHAKING], ids=["paper", "moving", "following", "focusing", "picking", "shaking"])
 def test_scrambled_truth_leaves_every_command_and_measurement_unchanged(config, monkeypatch, extra):
     cfg = config(*FIXED, *extra)
     ref = _episode(cfg)

@@ -46,3 +46,24 @@ def test_a_drifting_object_is_grasped_by_tracking_it_and_held_by_the_faces_frict
     assert not slipping["grasped"]
     _, lagging, gp = _run(config, "gripper_position.predictor=mean", "object.tip_friction=0.3")
     assert lagging["following_error_rms_um"] > 20 * tracked["following_error_rms_um"]
+
+
+FLOW = ("medium=water", "object/motion=flow", "object.substrate_friction=0", "object.tip_friction=0.3", "stop_after=hold", "hold.duration=0.5",
+        "gripper_position.predictor=kalman")
+
+
+def test_a_camera_that_follows_the_tips_and_the_object_together_keeps_a_fast_object(config):
+    """A 1 mm/s channel flow: the object leaves the zoomed view before the stage is aligned unless
+    the camera moves while it aligns. Moving at the tips' and the object's mean velocity (both in
+    view), it keeps them; the tracker reads positions in the first frame's px, the camera's own
+    motion taken out. Without camera tracking the same run loses the object."""
+    cfg = config(*FLOW, "object.motion.max_velocity=1e-3", "camera_control.tracking=true")
+    loop = Loop(cfg, vbfm.PAPER, Memory())
+    completed, _, reason = loop.run(episode_stages(), cfg.stop_after)
+    assert completed, reason
+    tracked = M.tracking(to_frame(loop.recorder.records))
+    assert tracked["grasped"] and tracked["following_error_rms_um"] < 5.0, tracked
+    assert loop.camera_shift[0] > 0.5e-3  # the camera went with it, along the flow
+    still = config(*FLOW, "object.motion.max_velocity=1e-3", "camera_control.tracking=false")
+    completed, _, _ = Loop(still, vbfm.PAPER, Memory()).run(episode_stages(), still.stop_after)
+    assert not completed

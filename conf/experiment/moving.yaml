@@ -4,16 +4,18 @@
 # speed, grasped with the mean of its positions (the paper's assumption: it lies still) or a
 # constant-velocity Kalman predictor whose velocity the stage follows until the jaws touch; the
 # jaws' faces' friction (0.3) holds it. Metrics tracking.grasped, following_error_rms_um,
-# first_touch_force_uN. With camera_control.tracking the camera moves with the followed object.
-# Up to the hold: the release of a moving object is not in this study. The
-# paper's VBFM line (the automatic calibration squeezes the object as it is: moving, here).
+# first_touch_force_uN. With camera_control.tracking the camera moves with the tips and the object
+# while the stage aligns, then with the followed object. The release is by vibration: the paper's
+# plunger pushes a floating object along with the tip it sticks to (nothing holds it to the
+# substrate). The paper's VBFM line (the automatic calibration squeezes the object as it is: moving, here).
 #   mvsim -m experiment=moving
 defaults:
   - override /medium: water
   - override /object/motion: flow
 
 label: moving
-stop_after: hold
+release:
+  method: vibration
 vbfm:
   calibration: paper
 hold:

@@ -81,6 +81,8 @@ class Loop:
         self.force_controller: Controller | None = None
         self.follow: tuple[float, float] | None = None  # m/s, world: the tracked object's velocity the stage keeps until the grasp
         self.camera_shift = (0.0, 0.0)  # m: how far camera tracking has carried the camera (camera_control.tracking)
+        # m/s, world: while the stage aligns on a tracked object, the camera's own velocity (the tips' and the object's mean).
+        self.camera_velocity: tuple[float, float] | None = None
         self.stage_times: dict[str, dict[str, float]] = {}
 
     def run(self, stages: list["StageBase"], stop_after: Stage | None = None) -> tuple[bool, str | None, str | None]:
@@ -128,9 +130,10 @@ class Loop:
                 # The vision holds the gripper axis while the stage does not turn (vision.axis_frames).
                 self.vision.held_axis.forget()
             self.plant.step(step.command)
-            if self.follow is not None and self.cfg.camera_control.tracking:
-                # Camera tracking: the camera moves with the followed object over the period.
-                dx, dy = self.follow[0] * self.period, self.follow[1] * self.period
+            carry = self.camera_velocity if self.camera_velocity is not None else self.follow
+            if carry is not None and self.cfg.camera_control.tracking:
+                # Camera tracking: the camera moves with the tips and the object, then with the followed object, over the period.
+                dx, dy = carry[0] * self.period, carry[1] * self.period
                 self.camera_shift = (self.camera_shift[0] + dx, self.camera_shift[1] + dy)
                 self.camera = self.camera.moved(dx, dy)
             if step.done:

@@ -105,8 +105,26 @@ class GripperPosition(StageBase):
         self.cy = make_controller(cfg.controller.gripper, loop.hz, limit)
         self.settle = _Settle(cfg.gripper_position.settle_time, loop.period)
         self.seen = np.zeros(4)  # sums of the object's image u, v and area over this camera's frames, and their count
-        self.seen_camera: Camera | None = None
+        self.seen_camera: Camera | None = None  # the camera the sums are in: its optics and where it stood at their first frame
         self.tracker: ConstantVelocity | None = None  # gripper_position.predictor=kalman: the object's image motion
+        self.first: tuple[tuple[float, float], tuple[float, float]] | None = None  # the object and the tips in the first frame, px
+
+    def aim_camera(self, cam: Camera, obj: tuple[float, float], tips: tuple[float, float], period: float) -> tuple[float, float]:
+        """Camera tracking while the stage aligns: the camera's velocity (world m/s) that carries it, over the
+        next period, to where the tips and the object both stay in view. ``obj`` and ``tips`` are in the first
+        frame's px (the camera's own motion taken out). Far apart, it keeps their midpoint where it was in the
+        first frame; as the tips close in, the object, so that the zoom finds it where the paper's scene has it."""
+        if self.first is None:
+            self.first = (obj, tips)
+        (ou0, ov0), (tu0, tv0) = self.first
+        start = math.hypot(ou0 - tu0, ov0 - tv0)
+        w = min(1.0, math.hypot(obj[0] - tips[0], obj[1] - tips[1]) / start) if start > 0 else 0.0
+        du = w * 0.5 * (obj[0] + tips[0] - ou0 - tu0) + (1.0 - w) * (obj[0] - ou0)
+        dv = w * 0.5 * (obj[1] + tips[1] - ov0 - tv0) + (1.0 - w) * (obj[1] - ov0)
+        res = self.seen_camera.position_resolution
+        # World x along u, y against v; less the way the camera has come.
+        gx, gy = du * res - (cam.position[0] - self.seen_camera.position[0]), -dv * res - (cam.position[1] - self.seen_camera.position[1])
+        return gx / period, gy / period
 
     def step(self, loop: Loop, frame: np.ndarray) -> Step:
         cfg, cam, vision = loop.cfg, loop.frame_camera, loop.vision
@@ -116,21 +134,24 @@ class GripperPosition(StageBase):
         ou, ov, area = vision.object_centre(view.frame, lv)
         # The object lies still on the substrate until the jaws close on it: its position is the mean
         # over this camera's frames, which averages the pixel noise out (the tips move and cannot be).
-        if cam != self.seen_camera:
+        if self.seen_camera is None or cam.optics() != self.seen_camera.optics():
             self.seen, self.seen_camera = np.zeros(4), cam
             p = cfg.gripper_position
             if p.predictor == "kalman":
                 self.tracker = ConstantVelocity(p.acceleration_noise / res, p.measurement_noise)
-        self.seen += (*view.to_image(ou, ov), area, 1.0)
+        # A tracking camera has moved since the sums began (its own known motion): positions in the first frame's px.
+        su, sv = (cam.position[0] - self.seen_camera.position[0]) / res, -(cam.position[1] - self.seen_camera.position[1]) / res
+        iu, iv = view.to_image(ou, ov)
+        self.seen += (iu + su, iv + sv, area, 1.0)
         mu, mv, area = (float(x) for x in self.seen[:3] / self.seen[3])
         feed = (0.0, 0.0)  # m/s, world: the object's velocity, fed forward
         if self.tracker is not None:
             # A moving object: the filtered position now and its velocity, which the tips take on as well.
             t = loop.plant.time
-            self.tracker.update(view.to_image(ou, ov), t)
+            self.tracker.update((iu + su, iv + sv), t)
             (mu, mv), (vu, vv) = self.tracker.predict(t)
             feed = (vu * res, -vv * res)
-        ou, ov = view.to_view(mu, mv)
+        ou, ov = view.to_view(mu - su, mv - sv)
         jaws = vision.find_jaws(view.frame, lv, cam)
         tu, tv = jaws.tips_centre(cfg.gripper.tip_length / res)
         reach_px = math.sqrt(area / math.pi) + cfg.gripper_position.clearance / res
@@ -151,8 +172,11 @@ class GripperPosition(StageBase):
         done = self.settle.update(max(abs(eu), abs(ev)) <= band)
         measured = {"object_u": ou, "object_v": ov, "tips_u": tu, "tips_v": tv, "error_u_px": eu, "error_v_px": ev, "error_x": ex, "error_y": ey, "axis_angle": view.angle}
         controller = {**_components("x", self.cx), **_components("y", self.cy)}
-        if done and self.tracker is not None:
-            loop.follow = feed
+        if self.tracker is not None:
+            if done:
+                loop.follow, loop.camera_velocity = feed, None
+            elif cfg.camera_control.tracking:
+                loop.camera_velocity = self.aim_camera(cam, (mu, mv), (tu + su, tv + sv), loop.period)
         return Step(follow(loop) if done else Command(vx=vx, vy=vy), done, measured, controller)
 
 

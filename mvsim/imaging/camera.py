@@ -73,6 +73,10 @@ class Camera:
         x, y, z = self.position
         return replace(self, position=(x + dx, y + dy, z))
 
+    def optics(self) -> "Camera":
+        """The camera without its position in the world plane: a tracking camera is the same camera moved."""
+        return replace(self, position=(0.0, 0.0, self.position[2]))
+
     def zoomed(self, focal_length: float, distance: float, focus_distance: float | None = None) -> "Camera":
         """The camera after camera control: new f, Zc = ``distance`` (m) and the lens focused at
         ``focus_distance`` (m; None = on the same world height as before)."""

@@ -22,6 +22,7 @@ def moving_table(runs: list[Run]) -> pd.DataFrame:
             "predictor": f.get("gripper_position.predictor"),
             "camera tracking": bool(f.get("camera_control.tracking", False)),
             "grasped": bool(m.get("grasped", False)),
+            "released": bool((r.metrics.get("release") or {}).get("detached", False)),
             "following error RMS [um]": m.get("following_error_rms_um"),
             "following error max [um]": m.get("following_error_max_um"),
             "force at first touch [uN]": m.get("first_touch_force_uN"),

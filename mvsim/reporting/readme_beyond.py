@@ -60,5 +60,6 @@ def moving(report: Path, _: Path) -> str | None:
     for _, r in t.iterrows():
         aim = f"`{r['predictor']}`" + (", camera tracking" if r["camera tracking"] else "")
         err = "-" if pd.isna(r["following error RMS [um]"]) else f"{r['following error RMS [um]']:.3g} um"
-        rows.append([aim, f"{r['speed [um/s]']:.0f}", "yes" if r["grasped"] else "no", err, "" if pd.isna(r["failed"]) else r["failed"]])
-    return markdown(["aim", "flow speed [um/s]", "grasped", "following error, RMS", "failed with"], rows)
+        released = "yes" if str(r.get("released", False)) == "True" else "no"
+        rows.append([aim, f"{r['speed [um/s]']:.0f}", "yes" if r["grasped"] else "no", err, released, "" if pd.isna(r["failed"]) else r["failed"]])
+    return markdown(["aim", "flow speed [um/s]", "grasped", "following error, RMS", "released (vibration)", "failed with"], rows)

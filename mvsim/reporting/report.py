@@ -164,8 +164,9 @@ def _build(runs: list, roots: list[Path], out: Path, doc: Document) -> dict[str,
          "calibration's rate reads a held squeeze wrong as the stress relaxes.", rel(mats), "materials.csv", 2),
         ("Moving objects: grasping in a flow (beyond the paper, Sec. 5-6)", "conf/experiment/moving.yaml: a floating object in water carried along a channel's "
          "centre line (Poiseuille) at each speed; the stage aims at the mean of its measured positions (the paper's still object) or at a constant-velocity "
-         "Kalman filter's estimate and follows its velocity until the jaws touch, with or without the camera moving along; the jaws' faces' friction (0.3) "
-         "holds it. The following error is the true tips-to-object distance from the alignment to the first touch.", rel(flow), "moving.csv", 3),
+         "Kalman filter's estimate and follows its velocity until the jaws touch, with or without the camera moving along (with the tips and the object "
+         "while the stage aligns, then with the object); the jaws' faces' friction (0.3) holds it, and the jaws release it vibrating. The following "
+         "error is the true tips-to-object distance from the alignment to the first touch.", rel(flow), "moving.csv", 3),
         ("Brownian beads of several sizes (beyond the paper, Sec. 5)", "conf/experiment/brownian.yaml: beads of the paper's material at each size "
          "(conf/object/size/: stiffness ~ E D, reference force ~ E D^2) floating in water, agitated at the Stokes-Einstein rate, grasped with the mean "
          "of their positions or the Kalman predictor. D recorded: from the path before the first touch, <dx^2 + dy^2> / (4 dt); its statistical error "
