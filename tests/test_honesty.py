@@ -88,7 +88,7 @@ def _shifted(scene: Scene, moves: dict[str, tuple[float, float]]) -> Scene:
 def _probe(cfg, stage_name: str, moves: dict[str, tuple[float, float]], at: int = 3):
     """The stage's step on its ``at``-th frame, and on the same frame with parts moved (m), from the same state."""
     loop = Loop(cfg, vbfm.PAPER, Memory())
-    stages = episode_stages()
+    stages = pick_place_stages() if cfg.task.name == "pick_place" else episode_stages()
     target = next(s for s in stages if s.name == stage_name)
     real_step = target.step
     result = {}
@@ -170,6 +170,22 @@ def test_release_pushes_once_the_image_shows_the_jaws_open(config):
     plain, moved, _ = _probe(cfg, "release", JAWS_OUT(150e-6), at=1)
     assert plain.command.jaw > 0 and plain.command.plunger == 0  # still opening
     assert moved.command.plunger > 0 and moved.command.jaw == 0  # the images say open: push
+
+
+def test_a_vibrating_release_stops_once_the_image_shows_the_jaws_open(config):
+    cfg = config(*FIXED, "release.method=vibration")
+    plain, moved, _ = _probe(cfg, "release", JAWS_OUT(150e-6), at=1)
+    assert plain.command.jaw > 0 and plain.command.vibration_amplitude > 0 and not plain.done  # still opening, shaking
+    assert moved.done and moved.command.jaw == 0 and moved.command.vibration_amplitude == 0  # the images say open: done
+
+
+def test_the_transport_drives_the_stage_on_the_object_the_image_shows(config):
+    """The place lies 150 um towards -x and 100 um towards +y of the held object: shown 200 um
+    towards -x, past the place, the stage is commanded back towards +x (y as before)."""
+    cfg = config(*FIXED, *PICKING)
+    plain, moved, _ = _probe(cfg, "transport", {"object": (-200e-6, 0.0)}, at=3)
+    assert plain.measured["place_error_u_px"] < 0.0 < moved.measured["place_error_u_px"]
+    assert plain.command.vx < 0.0 < moved.command.vx and plain.command.vy > 0.0 and moved.command.vy > 0.0, (plain.command, moved.command)
 
 
 def test_camera_control_is_open_loop(config):

@@ -27,6 +27,7 @@ from typing import Any
 import pandas as pd
 
 from mvsim.reporting import autofocus, brownian, catalog, comparison, materials, moving, paper, pickplace, robustness, tuning
+from mvsim.reporting import beyond_figures as BF
 from mvsim.reporting import figures as F
 from mvsim.reporting.catalog import Run
 from mvsim.reporting.document import Document, Figure, Heading, Table, Text, table_from_frame
@@ -218,6 +219,12 @@ def _build(runs: list, roots: list[Path], out: Path, doc: Document) -> dict[str,
                                "The viscoelastic objects' true force drifts while the measured one holds the reference.", F.materials(series, ref)))
         if title.startswith("Moving objects"):
             doc.add(Figure("The moving-object study: the following error and the grasp against the flow's speed, for each way of aiming.", F.moving(df)))
+        if title.startswith("Brownian"):
+            doc.add(Figure("The Brownian study: the diffusion recorded from each bead's path before the first touch against Stokes-Einstein's, "
+                           "and its RMS step per period.", BF.brownian(df)))
+        if title.startswith("Releasing by vibration"):
+            doc.add(Figure("The vibrating release: where the released object came to rest against the frequency; shaded, the model's frequencies "
+                           "at which the vibration's force reaches the tips' pull-offs.", BF.release_vibration(df)))
         if title.startswith("Pick and place"):
             doc.add(Figure("The pick-and-place study: the held object's distance from the place at the transport's end, and the released object's.", F.pick_place(df)))
         if title.startswith("Autofocus"):
