@@ -114,6 +114,7 @@ CONFIG_CASES = [
     ("place.settle_time=1e3", "place.settle_time"),
     ("place.timeout=0", "place.timeout"),
     ("place.angle=4", "place.angle"),
+    ("place.angle=0.45 gripper.angle=-0.2", "place.angle"),
     ("place.angle_band=0", "place.angle_band"),
     ("place.angular_gain=-1", "place.angular_gain"),
     ("task=pick_place", "object.tip_friction"),

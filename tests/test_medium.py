@@ -166,5 +166,8 @@ def test_a_brownian_bead_of_each_size_diffuses_at_its_rate_and_is_grasped(config
     assert m["steps"] >= 20
     assert m["diffusion_model_um2_s"] == pytest.approx(d * 1e12)
     assert abs(m["diffusion_measured_um2_s"] / m["diffusion_model_um2_s"] - 1) < 3 / math.sqrt(m["steps"]), m
-    # The metric reads the recorded path: told a rate ten times larger, it disagrees by that.
-    assert M.diffusion(df, 10 * d)["diffusion_model_um2_s"] / m["diffusion_measured_um2_s"] > 5
+    # The metric reads the recorded path: the same path stretched by sqrt(10) about its start diffuses ten times as fast.
+    stretched = df.copy()
+    for col in ("true.object_x", "true.object_y"):
+        stretched[col] = df[col].iloc[0] + (df[col] - df[col].iloc[0]) * math.sqrt(10)
+    assert M.diffusion(stretched, d)["diffusion_measured_um2_s"] == pytest.approx(10 * m["diffusion_measured_um2_s"], rel=1e-9)

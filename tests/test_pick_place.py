@@ -2,6 +2,7 @@
 
 import math
 
+import numpy as np
 import pytest
 
 from mvsim.control import metrics as M
@@ -61,23 +62,32 @@ def test_the_transport_error_is_where_the_object_was_left(config):
 
 
 def test_vibration_force_is_inertia_and_drag_a_quarter_period_apart():
+    """In a fluid of no density the drag is Stokes' and nothing is entrained; in water the boundary
+    layer and the added mass follow Landau and Lifshitz's oscillating sphere; the frequency for a
+    pull-off inverts it."""
+    from mvsim.schema import MediumConfig
     from mvsim.sim.softobject import release_frequency, vibration_force
 
-    m, c, a, f = 6.5e-8, 4.7e-6, 1e-6, 5e3
+    m, r, a, f = 6.5e-8, 250e-6, 1e-6, 5e3
     w = 2 * math.pi * f
-    assert vibration_force(m, 0.0, a, f) == pytest.approx(m * a * w * w, rel=1e-12)
-    assert vibration_force(0.0, c, a, f) == pytest.approx(c * a * w, rel=1e-12)
-    assert vibration_force(m, c, a, f) == pytest.approx(math.hypot(m * a * w * w, c * a * w), rel=1e-12)
-    for force in (1e-6, 23.6e-6, 1e-3):
-        assert vibration_force(m, c, a, release_frequency(m, c, a, force)) == pytest.approx(force, rel=1e-9)
+    vacuum = MediumConfig(viscosity=0.0, density=0.0)
+    assert vibration_force(m, r, vacuum, a, f) == pytest.approx(m * a * w * w, rel=1e-12)
+    thin = MediumConfig(viscosity=1e-3, density=0.0)
+    c = 6 * math.pi * 1e-3 * r
+    assert vibration_force(m, r, thin, a, f) == pytest.approx(a * w * math.hypot(m * w, c), rel=1e-12)
+    water = MediumConfig(viscosity=1e-3, density=1000.0)
+    delta = math.sqrt(2 * 1e-3 / (1000.0 * w))  # 8 um at 5 kHz: the layer the vibration drags along
+    big_m = m + 3 * math.pi * r * r * 1000.0 * delta + 2 / 3 * math.pi * r**3 * 1000.0
+    assert vibration_force(m, r, water, a, f) == pytest.approx(a * w * math.hypot(big_m * w, c * (1 + r / delta)), rel=1e-12)
+    for medium in (vacuum, water):
+        for force in (1e-6, 23.6e-6, 1e-3):
+            assert vibration_force(m, r, medium, a, release_frequency(m, r, medium, a, force)) == pytest.approx(force, rel=1e-9)
 
 
 def _threshold(cfg, loop):
-    from mvsim.sim.medium import stokes_drag
     from mvsim.sim.softobject import mass, release_frequency
 
-    drag = stokes_drag(cfg.medium, cfg.object.diameter / 2)
-    return [release_frequency(mass(cfg.object), drag, cfg.release.vibration_amplitude, loop.plant.pull_off[s]) for s in ("left", "right")]
+    return [release_frequency(mass(cfg.object), cfg.object.diameter / 2, cfg.medium, cfg.release.vibration_amplitude, loop.plant.pull_off[s]) for s in ("left", "right")]
 
 
 @pytest.mark.parametrize("factor, leaves", [(1.1, True), (0.9, False)])
@@ -115,8 +125,14 @@ def test_the_transport_turns_the_held_object_to_the_place_angle(config):
     # The metric measures the object's own turn: asked for none, the same run is 0.2 rad off.
     unasked = M.pick_place(df, cfg.place.position, cfg.object.max_force, None, cfg.gripper.angle)
     assert unasked["placement_angle_error_rad"] == pytest.approx(0.2, abs=2e-3)
-    # Turned about the tips: the held object never left the zoomed view's middle.
-    assert (rows["true.error_x"].abs() < 50e-6).all() and (rows["true.error_y"].abs() < 50e-6).all()
+    # Turned about the tips: they go straight to the place (a turn about the stage's own axis, 4 mm
+    # behind them, would swing them 0.8 mm off it).
+    start = np.array([rows["true.tips_x"].iloc[0], rows["true.tips_y"].iloc[0]])
+    place = np.array(cfg.place.position)
+    path = rows[["true.tips_x", "true.tips_y"]].to_numpy() - start
+    along = (place - start) / np.linalg.norm(place - start)
+    off = np.abs(path[:, 0] * along[1] - path[:, 1] * along[0])
+    assert off.max() < 30e-6, off.max()
 
 
 def test_without_a_turn_the_attitude_is_kept(config):

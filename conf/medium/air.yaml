@@ -7,4 +7,5 @@ defaults:
 name: air
 viscosity: 1.81e-5     # Pa s
 temperature: 293.15    # K
+density: 1.204      # kg/m^3
 adhesion_factor: 1.0

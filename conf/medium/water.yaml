@@ -7,4 +7,5 @@ defaults:
 name: water
 viscosity: 1.002e-3    # Pa s
 temperature: 293.15    # K
+density: 998.2      # kg/m^3
 adhesion_factor: 0.1

@@ -118,6 +118,8 @@ class Loop:
             # one period's move: holding the set-points means not moving, so the loop stops until
             # the next frame (repeating the velocity would move twice).
             step = Step(STOP) if seen is None else stage.step(self, seen)
+            if seen is None:
+                self.camera_velocity = None  # nor does a camera that aims by the frames
             truth = self.plant.truth()
             self.recorder.frame(t, frame, self.camera.intrinsic_matrix, self.renderer.source)
             record = self.state_record(t, stage.name, step, truth)

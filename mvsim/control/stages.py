@@ -110,9 +110,10 @@ class GripperPosition(StageBase):
         self.first: tuple[tuple[float, float], tuple[float, float]] | None = None  # the object and the tips in the first frame, px
 
     def aim_camera(self, cam: Camera, obj: tuple[float, float], tips: tuple[float, float], period: float) -> tuple[float, float]:
-        """Camera tracking while the stage aligns: the camera's velocity (world m/s) that carries it, over the
-        next period, to where the tips and the object both stay in view. ``obj`` and ``tips`` are in the first
-        frame's px (the camera's own motion taken out). Far apart, it keeps their midpoint where it was in the
+        """Camera tracking while the stage aligns: the camera's velocity (world m/s) that carries ``cam`` (where
+        the camera is now, its own command: a late frame's camera stood elsewhere), over the next period, to
+        where the tips and the object both stay in view. ``obj`` and ``tips`` are in the first frame's px (the
+        camera's own motion taken out). Far apart, it keeps their midpoint where it was in the
         first frame; as the tips close in, the object, so that the zoom finds it where the paper's scene has it."""
         if self.first is None:
             self.first = (obj, tips)
@@ -176,7 +177,7 @@ class GripperPosition(StageBase):
             if done:
                 loop.follow, loop.camera_velocity = feed, None
             elif cfg.camera_control.tracking:
-                loop.camera_velocity = self.aim_camera(cam, (mu, mv), (tu + su, tv + sv), loop.period)
+                loop.camera_velocity = self.aim_camera(loop.camera, (mu, mv), (tu + su, tv + sv), loop.period)
         return Step(follow(loop) if done else Command(vx=vx, vy=vy), done, measured, controller)
 
 

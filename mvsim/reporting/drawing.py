@@ -12,6 +12,7 @@ from __future__ import annotations
 import logging
 import os
 import pickle
+import sys
 from concurrent.futures import Future, ProcessPoolExecutor
 
 import cv2
@@ -100,8 +101,9 @@ class Painter:
         import multiprocessing
 
         self.workers = default_workers() if workers is None else workers
-        # fork: the workers start with matplotlib imported, and a figure unpickles against the same code.
-        self._pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("fork")) if self.workers else None
+        # fork (Linux): the workers start with matplotlib imported; elsewhere (macOS, Windows) fork is unsafe or absent: spawn.
+        method = "fork" if sys.platform.startswith("linux") else "spawn"
+        self._pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context(method)) if self.workers else None
 
     def submit(self, fig) -> "Future | _Done":
         if self._pool is None:

@@ -46,7 +46,6 @@ def _release(r: Run) -> str:
 def vibration_table(runs: list[Run]) -> pd.DataFrame:
     """One row per run of the vibration study: the frequency, the model's frequency at which the
     vibration's force reaches the nominal pull-off, whether the object was let go where it was put."""
-    from mvsim.sim.medium import stokes_drag
     from mvsim.sim.softobject import mass, pull_off_force, release_frequency
 
     rows = []
@@ -54,12 +53,11 @@ def vibration_table(runs: list[Run]) -> pd.DataFrame:
         if r.params.get("label") != VIBRATION_LABEL or r.metrics is None or r.info.config is None:
             continue
         cfg = r.info.cfg
-        drag = stokes_drag(cfg.medium, cfg.object.diameter / 2.0)
         nominal = pull_off_force(cfg.object) * cfg.medium.adhesion_factor
         spread = cfg.object.adhesion.variation
         m = r.metrics.get("pick_place") or {}
         rel = r.metrics.get("release") or {}
-        f_lo, f_hi = (release_frequency(mass(cfg.object), drag, cfg.release.vibration_amplitude, nominal * (1 + s)) for s in (-spread, spread))
+        f_lo, f_hi = (release_frequency(mass(cfg.object), cfg.object.diameter / 2.0, cfg.medium, cfg.release.vibration_amplitude, nominal * (1 + s)) for s in (-spread, spread))
         rows.append({
             "frequency [kHz]": cfg.release.vibration_frequency / 1e3,
             "amplitude [um]": cfg.release.vibration_amplitude * 1e6,

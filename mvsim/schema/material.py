@@ -44,6 +44,7 @@ class MediumConfig:
 
     name: str = "air"
     viscosity: float = 1.81e-5  # Pa s: air at 20 C
+    density: float = 1.204  # kg/m^3: what the fluid entrains when the object oscillates (the vibrating release)
     temperature: float = 293.15  # K
     # The work of adhesion in this medium over the object's (object.adhesion.work, in air). Immersed,
     # van der Waals attraction falls with the Hamaker constant, about tenfold in water for most

@@ -39,7 +39,7 @@ from mvsim.schema import GripperConfig, MediumConfig, ObjectConfig, SceneConfig
 from mvsim.sim.actuators import make_axes
 from mvsim.sim.bodies import body_origins, distance_outside, gripper_body_parts, penetrations
 from mvsim.sim.geometry import GripperPose, disc_outline, tips_centre, world_scene
-from mvsim.sim.medium import Medium, moves, stokes_drag
+from mvsim.sim.medium import Medium, moves
 from mvsim.sim.scene import Scene
 from mvsim.sim.equilibrium import displacement, face_grip, held_displacement, turns_held
 from mvsim.sim.softobject import REST, Contact, ContactLaw, breaks, mass, pull_off_force, settle, vibration_force
@@ -128,8 +128,8 @@ class Plant:
         self.pull_off = {side: float(pull_off_force(obj) * medium.adhesion_factor * (1.0 + s)) for side, s in zip(_SIDES, spread)}
         edge = {side: float(pull_off_force(obj, edge=True) * medium.adhesion_factor * (1.0 + s)) for side, s in zip(_SIDES, spread)}
         self._contacts = {name: Contact(self.pull_off.get(name, 0.0) / FORCE, edge.get(name, 0.0) / FORCE) for name in _PARTS}
-        # What a vibrating jaw must move: the object's mass, kg, and its Stokes drag in the medium, N s/m.
-        self._mass, self._stokes = mass(obj), stokes_drag(medium, obj.diameter / 2.0)
+        # What a vibrating jaw must move: the object (its mass, kg, and radius, m) in the medium.
+        self._vibrated = (mass(obj), obj.diameter / 2.0, medium)
         self._force_now = self._force_mean = self._force_peak = _NO_FORCE
 
     # -- stepping ---------------------------------------------------------------------------
@@ -141,7 +141,7 @@ class Plant:
     def step(self, command: Command) -> None:
         """Apply ``command`` for one control period (all substeps)."""
         self._axes.command((command.vx, command.vy, command.omega, command.jaw, command.plunger))
-        shake = vibration_force(self._mass, self._stokes, command.vibration_amplitude, command.vibration_frequency) if command.vibration_amplitude else 0.0
+        shake = vibration_force(*self._vibrated, command.vibration_amplitude, command.vibration_frequency) if command.vibration_amplitude else 0.0
         self._contacts["left"].shake = self._contacts["right"].shake = shake / FORCE
         near = self._within_reach()
         if not near and self._at_rest() and not self._may_stop() and self._medium is None:

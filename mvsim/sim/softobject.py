@@ -35,7 +35,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from mvsim.schema import AdhesionConfig, ObjectConfig
+from mvsim.schema import AdhesionConfig, MediumConfig, ObjectConfig
 
 REST = 1e-9  # internal length (um): an indentation below this, with no force, has recovered
 
@@ -93,10 +93,14 @@ class ContactLaw:
         return StepLaw(self.stiffness + rate + gain, rate + gain, decay, gain)
 
 
-def vibration_force(mass: float, drag: float, amplitude: float, frequency: float) -> float:
+def vibration_force(mass: float, radius: float, medium: MediumConfig, amplitude: float, frequency: float) -> float:
     """The peak force, N, a tip vibrating at ``amplitude`` (m) and ``frequency`` (Hz) must apply to make
-    the object (``mass``, kg, in a medium of Stokes ``drag``, N s/m) follow it: inertia m A w^2 and drag
-    c A w, a quarter period apart, so A w sqrt((m w)^2 + c^2).
+    the object (``mass``, kg, a sphere of ``radius``, m, in ``medium``) follow it: A sqrt((M w^2)^2 + (c w)^2).
+
+    The fluid oscillates with it (Landau and Lifshitz, Fluid Mechanics, sec. 24, problem 5; unbounded
+    fluid, a lower bound beside the substrate): the drag c = 6 pi eta R (1 + R / delta) and the mass
+    M = m + 3 pi R^2 rho delta + (2/3) pi R^3 rho (the boundary layer and the added mass), delta =
+    sqrt(2 eta / (rho w)) the viscous penetration depth; inertia and drag peak a quarter period apart.
 
     The vibration (kHz) is far faster than the control period and far slower than the object's
     inertial time under the bond (sqrt(m / k) ~ 5 us), so it enters the quasi-static model only
@@ -104,15 +108,21 @@ def vibration_force(mass: float, drag: float, amplitude: float, frequency: float
     Haliyo, Regnier and Guinot, Mechatronics 13 (2003); Chen et al., J. Micromech. Microeng. 20 (2010)).
     """
     w = 2.0 * math.pi * frequency
-    return amplitude * w * math.hypot(mass * w, drag)
+    eta, rho = medium.viscosity, medium.density
+    # R / delta and rho delta written without delta, which is infinite in a fluid of no density.
+    drag = 6.0 * math.pi * eta * radius + 6.0 * math.pi * radius**2 * math.sqrt(eta * rho * w / 2.0)
+    entrained = 3.0 * math.pi * radius**2 * math.sqrt(2.0 * eta * rho / w) + 2.0 / 3.0 * math.pi * radius**3 * rho if w > 0 else 0.0
+    return amplitude * w * math.hypot((mass + entrained) * w, drag)
 
 
-def release_frequency(mass: float, drag: float, amplitude: float, force: float) -> float:
-    """The frequency, Hz, at which :func:`vibration_force` reaches ``force`` (N): the lowest that shakes a bond of that pull-off loose."""
-    # (m A)^2 w^4 + (c A)^2 w^2 - F^2 = 0, a quadratic in w^2.
-    a, b = (mass * amplitude) ** 2, (drag * amplitude) ** 2
-    w2 = 2.0 * force**2 / (b + math.sqrt(b * b + 4.0 * a * force**2))
-    return math.sqrt(w2) / (2.0 * math.pi)
+def release_frequency(mass: float, radius: float, medium: MediumConfig, amplitude: float, force: float) -> float:
+    """The frequency, Hz, at which :func:`vibration_force` reaches ``force`` (N): the lowest that shakes a bond of
+    that pull-off loose (it rises with the frequency: bisection on a log scale)."""
+    lo, hi = 1e-3, 1e9
+    for _ in range(200):
+        mid = math.sqrt(lo * hi)
+        lo, hi = (mid, hi) if vibration_force(mass, radius, medium, amplitude, mid) < force else (lo, mid)
+    return math.sqrt(lo * hi)
 
 
 @dataclass(frozen=True)

@@ -20,6 +20,7 @@ from mvsim.runner.validate.limits import (
     MAX_VISCOSITY,
     MIN_TEMPERATURE,
     MIN_VISCOSITY,
+    MAX_TURN,
     MOTION_MODELS,
 )
 from mvsim.schema import CameraConfig, Config, ConfigError, Stage
@@ -46,6 +47,7 @@ def motion_keys(cfg: Config) -> None:
         raise ConfigError("medium.name", f"must be a short name of letters, digits, '_' and '-' (got {med.name!r})")
     _bounded("medium.viscosity", med.viscosity, MIN_VISCOSITY, MAX_VISCOSITY, "Pa s")
     _bounded("medium.temperature", med.temperature, MIN_TEMPERATURE, MAX_TEMPERATURE, "K")
+    _bounded("medium.density", med.density, 0.0, 2e4, "kg/m^3")
     _bounded("medium.adhesion_factor", med.adhesion_factor, 0.0, 1.0)
     place_keys(cfg)
     if not isinstance(cfg.camera_control.tracking, bool):
@@ -88,7 +90,10 @@ def place_keys(cfg: Config) -> None:
     _positive("place.settle_time", p.settle_time, 60.0, "s")
     _positive("place.timeout", p.timeout, 600.0, "s")
     if p.angle is not None:
-        _bounded("place.angle", p.angle, -math.pi, math.pi, "rad")
+        # The vision's axis fit reads the jaws' bars as lines, its angle within +-pi/2: a turn is kept well inside.
+        _bounded("place.angle", p.angle, -MAX_TURN, MAX_TURN, "rad")
+        if abs(p.angle - cfg.gripper.angle) > MAX_TURN:
+            raise ConfigError("place.angle", f"must be within {MAX_TURN:g} rad of gripper.angle {cfg.gripper.angle:g} (got {p.angle!r}): the measured axis angle is read within +-pi/2")
     _positive("place.angle_band", p.angle_band, 0.1, "rad")
     _positive("place.angular_gain", p.angular_gain, 100.0, "1/s")
     _positive("object.max_force", cfg.object.max_force, 1.0, "N")

@@ -34,6 +34,7 @@ AUTOFOCUS_METHODS = ("none", "sweep", "hill_climb")  # mvsim.control.autofocus.S
 AUTOFOCUS_MEASURES = ("laplacian", "tenengrad")  # mvsim.vision.focus.MEASURES
 MAX_FOCUS_OFFSET = 5e-3  # m: a focus search over more than the working distance's tenth is not a focus search
 MAX_AUTOFOCUS_FRAMES = 1000
+MAX_TURN = 0.5  # rad: place.angle and its turn from gripper.angle (the axis fit reads angles within +-pi/2; jaws near the image's v axis are no bars)
 RELEASE_METHODS = ("plunger", "vibration")  # mvsim.control.release.Release
 MAX_VIBRATION_AMPLITUDE = 20e-6  # m: a piezo-driven tip's vibration is microns; more is a stroke, not a vibration
 MAX_VIBRATION_FREQUENCY = 1e6  # Hz: beyond, the tip is no longer a rigid body
