@@ -389,6 +389,7 @@ CONFIG_CASES = [
     ("release.plunger_velocity=-1e-3", "release.plunger_velocity"),
     ("release.timeout=-1", "release.timeout"),
     ("release.timeout=1e9", "release.timeout"),
+    ("medium.density=-1", "medium.density"),
     ("release.method=shake", "release.method"),
     ("release.vibration_amplitude=0", "release.vibration_amplitude"),
     ("release.vibration_amplitude=1e-3", "release.vibration_amplitude"),

@@ -176,12 +176,15 @@ class LiveForm:
             return
         from nicegui import background_tasks
 
+        # Busy from now, not from when the task first runs: an edit that comes before it starts (a
+        # field cleared, then typed into) is folded into it, rather than a second task whose older
+        # result could land last and leave the page showing a stale error.
+        self._busy = True
         background_tasks.create(self._refresh())
 
     async def _refresh(self) -> None:
         from nicegui import run
 
-        self._busy = True
         try:
             while True:
                 self._dirty = False
