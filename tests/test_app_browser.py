@@ -130,7 +130,7 @@ def test_the_preview_shows_the_papers_resolutions_and_follows_the_zoom(page, app
     _text_is(page, "res-pos-after", f"{expected['position_resolution_after_um']:.2f} um")
     _text_is(page, "res-force-after", f"{expected['force_resolution_after_uN']:.2f} uN")
     _text_is(page, "res-pos-before", "4.48 um")
-    page.wait_for_function("([sel, old]) => document.querySelector(sel).getAttribute('src') !== old", arg=[f"{_id('preview-image')} img", before_src])
+    page.wait_for_function("([sel, old]) => { const e = document.querySelector(sel); return e !== null && e.getAttribute('src') !== old; }", arg=[f"{_id('preview-image')} img", before_src])
     assert page.locator(_id("fits")).inner_text().strip().endswith("fits the view")
 
 
@@ -178,7 +178,7 @@ def test_a_dragged_slider_ends_on_its_last_value(page, app):
     page.mouse.move(box["x"] + box["width"] - 2, y, steps=20)
     page.mouse.up()
     # Near the slider's right end (60 mm): where the last move let go of it.
-    page.wait_for_function("sel => Number(document.querySelector(sel).value) >= 55", arg=_id("field-camera.zoom.focal_length"))
+    page.wait_for_function("sel => Number(document.querySelector(sel)?.value) >= 55", arg=_id("field-camera.zoom.focal_length"))
     page.wait_for_timeout(1000)
     last = float(page.locator(_id("field-camera.zoom.focal_length")).input_value())
     expected = mvsim.generate_images([f"camera.zoom.focal_length={last / 1e3!r}"]).table
@@ -239,7 +239,7 @@ def test_a_saved_scene_loads_back(page, app):
     assert page.locator(_id("field-object.diameter")).input_value() == "500"
     page.locator(_id("save-name")).fill("browser_scene")
     page.locator(_id("load")).click()
-    page.wait_for_function("sel => document.querySelector(sel).value === '420'", arg=_id("field-object.diameter"))
+    page.wait_for_function("sel => document.querySelector(sel)?.value === '420'", arg=_id("field-object.diameter"))
 
 
 # -- the main app -----------------------------------------------------------------------------------
@@ -248,7 +248,7 @@ def test_debug_stop_after_gripper_position_lights_exactly_the_first_lamp(page, a
     page.locator(_id("stop-gripper_position")).click()
     page.get_by_text("mvsim stop_after=gripper_position").wait_for()
     page.locator(_id("run")).click()
-    page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('completed')", arg=_id("status"), timeout=RUN_TIMEOUT_MS)
+    page.wait_for_function("sel => document.querySelector(sel)?.innerText.startsWith('completed')", arg=_id("status"), timeout=RUN_TIMEOUT_MS)
     states = {s: page.locator(_id(f"lamp-{s}")).get_attribute("data-state") for s in
               ("gripper_position", "camera_control", "jaw_position", "force_control", "hold", "release")}
     assert states == {"gripper_position": "passed", "camera_control": "idle", "jaw_position": "idle", "force_control": "idle", "hold": "idle", "release": "idle"}
@@ -264,15 +264,15 @@ def test_the_gains_follow_the_sample_frequencys_presets_until_typed(page, app):
     page.goto(app.url + "/")
     page.locator(_id("tab-controllers")).click()
     kp, ki = page.locator(_id("field-controller.force.gains.kp")), page.locator(_id("field-controller.force.gains.ki"))
-    page.wait_for_function("sel => document.querySelector(sel).value === '3.24'", arg=_id("field-controller.force.gains.kp"))
+    page.wait_for_function("sel => document.querySelector(sel)?.value === '3.24'", arg=_id("field-controller.force.gains.kp"))
     page.locator(_id("field-sample_hz")).fill("10")
     at10 = mvsim.gains(mvsim.configure(["sample_hz=10"]), "force")
-    page.wait_for_function("([sel, v]) => document.querySelector(sel).value === v", arg=[_id("field-controller.force.gains.kp"), f"{at10.kp:.6g}"])
+    page.wait_for_function("([sel, v]) => document.querySelector(sel)?.value === v", arg=[_id("field-controller.force.gains.kp"), f"{at10.kp:.6g}"])
     assert ki.input_value() == f"{at10.ki:.6g}"
     kp.fill("2.5")
     page.locator(_id("field-sample_hz")).fill("20")
     at20 = mvsim.gains(mvsim.configure(["sample_hz=20"]), "force")
-    page.wait_for_function("([sel, v]) => document.querySelector(sel).value === v", arg=[_id("field-controller.force.gains.ki"), f"{at20.ki:.6g}"])
+    page.wait_for_function("([sel, v]) => document.querySelector(sel)?.value === v", arg=[_id("field-controller.force.gains.ki"), f"{at20.ki:.6g}"])
     assert kp.input_value() == "2.5"  # typed: it stays
     page.locator(_id("tab-simulation")).click()
     page.get_by_text("mvsim sample_hz=20.0 controller.force.gains.kp=2.5").wait_for()
@@ -280,7 +280,7 @@ def test_the_gains_follow_the_sample_frequencys_presets_until_typed(page, app):
     page.locator(_id("group-controller/force")).click()
     page.get_by_role("option", name="incremental_pid", exact=True).click()
     inc = mvsim.gains(mvsim.configure(["sample_hz=20", "controller/force=incremental_pid"]), "force")
-    page.wait_for_function("([sel, v]) => document.querySelector(sel).value === v", arg=[_id("field-controller.force.gains.ki"), f"{inc.ki:.6g}"])
+    page.wait_for_function("([sel, v]) => document.querySelector(sel)?.value === v", arg=[_id("field-controller.force.gains.ki"), f"{inc.ki:.6g}"])
 
 
 def _run_into_a_long_hold(page, app) -> None:
@@ -355,14 +355,14 @@ def test_playback_shows_frame_n_of_a_run(page, app, recorded):
     _text_is(page, "playback-info", f"{n} frames, t = 0 to {recorded.to_pandas()['t [s]'].iloc[-1]:.2f} s")
     page.locator(_id("playback-frame")).fill("5")
     page.locator(_id("playback-show")).click()
-    page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('frame 5 ')", arg=_id("playback-caption"))
+    page.wait_for_function("sel => document.querySelector(sel)?.innerText.startsWith('frame 5 ')", arg=_id("playback-caption"))
     t, record, expected = recorded.recording().frame(5, overlay=True)
     assert page.locator(_id("playback-caption")).inner_text().startswith(f"frame 5 | t = {t:.3f} s | gripper_position |")
     assert np.array_equal(_png(page, "playback-image"), expected)
 
 
 WATCH_CAPTION = """sel => { window.shown = [];
-  new MutationObserver(() => { const m = document.querySelector(sel).innerText.match(/^frame \\d+ \\| t = ([0-9.]+) s/);
+  new MutationObserver(() => { const m = document.querySelector(sel)?.innerText.match(/^frame \\d+ \\| t = ([0-9.]+) s/);
     if (m) window.shown.push([performance.now() / 1000, +m[1]]); })
     .observe(document.querySelector(sel), {subtree: true, childList: true, characterData: true}); }"""
 
@@ -379,7 +379,7 @@ def test_playback_plays_to_the_end_at_the_chosen_speed(page, app, recorded, spee
     page.get_by_role("option", name=f"{speed:g}x", exact=True).click()
     page.evaluate(WATCH_CAPTION, _id("playback-caption"))
     page.locator(_id("playback-play")).click()
-    page.wait_for_function("([sel, n]) => document.querySelector(sel).innerText.startsWith(`frame ${n} `)", arg=[_id("playback-caption"), n - 1], timeout=60_000)
+    page.wait_for_function("([sel, n]) => document.querySelector(sel)?.innerText.startsWith(`frame ${n} `)", arg=[_id("playback-caption"), n - 1], timeout=60_000)
     page.get_by_role("button", name="Play").wait_for()  # it stopped at the end
     shown = np.array(page.evaluate("window.shown"))
     wall, sim = shown[:, 0] - shown[0, 0], shown[:, 1] - shown[0, 1]
@@ -394,7 +394,7 @@ def test_a_calibration_from_the_app_writes_calibration_json_and_is_used(page, ap
     page.locator(_id("tab-calibration")).click()
     page.locator(_id("cal-velocity")).fill("40")
     page.locator(_id("cal-run")).click()
-    page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('wrote ')", arg=_id("cal-status"), timeout=RUN_TIMEOUT_MS)
+    page.wait_for_function("sel => document.querySelector(sel)?.innerText.startsWith('wrote ')", arg=_id("cal-status"), timeout=RUN_TIMEOUT_MS)
     path = Path(page.locator(_id("cal-status")).inner_text().removeprefix("wrote ").strip())
     assert path.name == "calibration.json" and path.is_relative_to(app.root / "outputs" / "app")
     cal = vbfm.load(path)
@@ -403,7 +403,7 @@ def test_a_calibration_from_the_app_writes_calibration_json_and_is_used(page, ap
     assert page.locator(f"{_id('cal-figure')} img").get_attribute("src").startswith("data:image/png")
     page.locator(_id("cal-use")).click()
     page.locator(_id("tab-simulation")).click()
-    page.wait_for_function("([sel, p]) => document.querySelector(sel).innerText.includes(p)", arg=[_id("summary"), f"vbfm.calibration={path}"])
+    page.wait_for_function("([sel, p]) => document.querySelector(sel)?.innerText.includes(p)", arg=[_id("summary"), f"vbfm.calibration={path}"])
 
 
 def test_results_show_the_metrics_of_each_stage(page, app, recorded):
@@ -440,7 +440,7 @@ def test_the_sweeps_page_refuses_what_it_does_not_show_at_the_field(page, app, e
     page.locator(f'{_id("experiments")} tr:has(td:text-is("calibration")) .q-checkbox').click()
     page.locator(_id("sweep-extra")).fill(extra)
     page.locator(_id("sweep-run")).click()
-    page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('not started')", arg=_id("sweep-status"))
+    page.wait_for_function("sel => document.querySelector(sel)?.innerText.startsWith('not started')", arg=_id("sweep-status"))
     assert said in page.locator(_id("sweep-status")).inner_text()
     # ... said at the field too, and nothing written.
     page.get_by_text(said).first.wait_for()
@@ -488,13 +488,13 @@ def test_invalid_input_is_said_in_the_fields_units_and_the_views_go_stale(page, 
     message = _field_message(page, "gripper.jaw_gap")
     message.get_by_text("(got -5 um)").wait_for()
     assert "0.005" not in message.inner_text()
-    page.wait_for_function("sel => document.querySelector(sel).getAttribute('data-stale') === 'true'", arg=_id("preview-image"))
+    page.wait_for_function("sel => document.querySelector(sel)?.getAttribute('data-stale') === 'true'", arg=_id("preview-image"))
     assert "stale: of the last valid input" in page.locator(_id("fits")).inner_text()
     page.locator(_id("field-gripper.jaw_gap")).fill("")
     message.get_by_text("needs a value in um").wait_for()
     # A decimal comma is a decimal point, not Hydra's list.
     page.locator(_id("field-gripper.jaw_gap")).fill("300,5")
-    page.wait_for_function("sel => document.querySelector(sel).getAttribute('data-stale') === 'false'", arg=_id("preview-image"))
+    page.wait_for_function("sel => document.querySelector(sel)?.getAttribute('data-stale') === 'false'", arg=_id("preview-image"))
     assert "multirun" not in page.content()
 
 
@@ -503,14 +503,14 @@ def test_a_field_that_is_no_number_says_why_the_run_waits(page, app):
     page.locator(_id("tab-controllers")).click()
     page.locator(_id("field-sample_hz")).fill("abc")
     page.locator(_id("tab-simulation")).click()
-    page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('not ready: ')", arg=_id("status"))
+    page.wait_for_function("sel => document.querySelector(sel)?.innerText.startsWith('not ready: ')", arg=_id("status"))
     assert "sample_hz" in page.locator(_id("status")).inner_text() or "sample frequency" in page.locator(_id("status")).inner_text()
     assert page.locator(_id("run")).is_disabled()
     page.get_by_text("Not ready:").first.wait_for()
     page.locator(_id("tab-controllers")).click()
     page.locator(_id("field-sample_hz")).fill("20")
     page.locator(_id("tab-simulation")).click()
-    page.wait_for_function("sel => document.querySelector(sel).innerText === 'ready'", arg=_id("status"))
+    page.wait_for_function("sel => document.querySelector(sel)?.innerText === 'ready'", arg=_id("status"))
     assert page.locator(_id("run")).is_enabled()
 
 
@@ -537,7 +537,7 @@ def test_a_rejected_sweep_says_why_on_the_page(page, app):
     page.locator(f'{_id("experiments")} tr:has(td:text-is("calibration")) .q-checkbox').click()
     page.locator(_id("sweep-extra")).fill("sample_hz=0")
     page.locator(_id("sweep-run")).click()
-    page.wait_for_function("sel => document.querySelector(sel).innerText.includes('rejected')", arg=_id("sweep-status"), timeout=120_000)
+    page.wait_for_function("sel => document.querySelector(sel)?.innerText.includes('rejected')", arg=_id("sweep-status"), timeout=120_000)
     assert "sample_hz: must be" in page.locator(_id("sweep-status")).inner_text()
 
 
@@ -546,17 +546,17 @@ def test_playing_and_one_frame_are_two_modes_and_play_resumes(page, app, recorde
     page.locator(_id("tab-playback")).click()
     page.locator(_id("playback-dir")).fill(str(recorded.path))
     page.locator(_id("playback-open")).click()
-    page.wait_for_function("sel => document.querySelector(sel).innerText.includes('frames')", arg=_id("playback-info"))
+    page.wait_for_function("sel => document.querySelector(sel)?.innerText.includes('frames')", arg=_id("playback-info"))
     page.locator(_id("playback-speed")).click()
     page.get_by_role("option", name="0.25x", exact=True).click()
     page.locator(_id("playback-play")).click()
-    page.wait_for_function("sel => document.querySelector(sel).innerText.startsWith('frame 3 ')", arg=_id("playback-caption"))
+    page.wait_for_function("sel => document.querySelector(sel)?.innerText.startsWith('frame 3 ')", arg=_id("playback-caption"))
     assert page.locator(_id("playback-frame")).is_disabled() and page.locator(_id("playback-show")).is_disabled()
     page.locator(_id("playback-play")).click()  # pause
     paused = int(page.locator(_id("playback-frame")).input_value())
     assert paused >= 3 and page.locator(_id("playback-frame")).is_enabled()
     page.locator(_id("playback-play")).click()  # play on: from where it was, not from frame 0
-    page.wait_for_function("([sel, n]) => { const m = document.querySelector(sel).innerText.match(/^frame (\\d+) /); return m && +m[1] > n; }",
+    page.wait_for_function("([sel, n]) => { const m = document.querySelector(sel)?.innerText.match(/^frame (\\d+) /); return m && +m[1] > n; }",
                            arg=[_id("playback-caption"), paused])
     page.locator(_id("playback-play")).click()
 
@@ -584,7 +584,7 @@ def test_stopping_the_app_ends_every_process_it_started(browser, tmp_path):
         page.goto(url + "/sweeps")
         page.locator(f'{_id("experiments")} tr:has(td:text-is("robustness")) .q-checkbox').click()  # long: stopped early
         page.locator(_id("sweep-run")).click()
-        page.wait_for_function("sel => /runs done/.test(document.querySelector(sel).innerText)", arg=_id("sweep-status"), timeout=RUN_TIMEOUT_MS)
+        page.wait_for_function("sel => /runs done/.test(document.querySelector(sel)?.innerText)", arg=_id("sweep-status"), timeout=RUN_TIMEOUT_MS)
         deadline = time.monotonic() + 60
         while len(descendants(proc.pid)) < 3 and time.monotonic() < deadline:
             time.sleep(0.5)
