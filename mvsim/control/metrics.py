@@ -212,14 +212,21 @@ def release(df: pd.DataFrame) -> dict[str, Any]:
     }
 
 
+def _first_touch(df: pd.DataFrame, plunger: bool = False) -> int:
+    """The row of the first period in which a jaw (or, with ``plunger``, the plunger too) presses on the object; len(df) if none."""
+    touching = df["true.contact_left"].to_numpy(bool) | df["true.contact_right"].to_numpy(bool)
+    if plunger:
+        touching |= df["true.plunger_contact"].to_numpy(bool)
+    return int(np.argmax(touching)) if touching.any() else len(df)
+
+
 def tracking(df: pd.DataFrame) -> dict[str, Any]:
     """A moving object's grasp: whether the hold ended with both jaws on it, the true tips-to-object
     distance while the stage followed it (camera control and jaw position up to the first touch; RMS
     and largest, um), the true force at the first touch and how far the object went before it, um."""
     if df.empty or "true.contact_left" not in df:
         return {}
-    touching = df["true.contact_left"].to_numpy(bool) | df["true.contact_right"].to_numpy(bool)
-    first = int(np.argmax(touching)) if touching.any() else len(df)
+    first = _first_touch(df)
     before = df.iloc[:first]
     follow = before[before["stage"].isin(["camera_control", "jaw_position"])]
     d = np.hypot(follow["true.error_x"].to_numpy(), follow["true.error_y"].to_numpy()) if not follow.empty else np.array([])
@@ -241,9 +248,7 @@ def diffusion(df: pd.DataFrame, expected: float) -> dict[str, Any]:
     one over their square root); the RMS step and the distance it wandered, um."""
     if df.empty or "true.contact_left" not in df:
         return {}
-    touching = df["true.contact_left"].to_numpy(bool) | df["true.contact_right"].to_numpy(bool) | df["true.plunger_contact"].to_numpy(bool)
-    first = int(np.argmax(touching)) if touching.any() else len(df)
-    free = df.iloc[:first]
+    free = df.iloc[:_first_touch(df, plunger=True)]
     if len(free) < 3:
         return {}
     steps = np.diff(free[["true.object_x", "true.object_y"]].to_numpy(), axis=0)

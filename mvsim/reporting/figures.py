@@ -353,7 +353,7 @@ def autofocus(table: pd.DataFrame):
 # -- moving objects ----------------------------------------------------------------------------------
 def moving(table: pd.DataFrame):
     """The moving-object study: the following error and the grasp against the flow's speed, per aim."""
-    fig, axes = _fig(1, 2, height=2.8)
+    fig, axes = _fig(1, 2, height=3.2, layout="constrained")
     for (predictor, tracking), rows in table.groupby(["predictor", "camera tracking"]):
         label = f"{predictor}{', camera tracking' if tracking else ''}"
         x = rows["speed [um/s]"]
@@ -365,7 +365,9 @@ def moving(table: pd.DataFrame):
     axes[0, 0].set_yscale("log")
     axes[0, 0].set_ylabel("following error, RMS (um)")
     axes[0, 1].set_ylabel("grasped (1) or not (0)")
-    legend_below(axes[0, 0], ncol=3)
+    # Under both panels: a legend under one ran off the figure's left edge.
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=4, frameon=False)
     return done(fig)
 
 

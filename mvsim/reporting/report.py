@@ -178,8 +178,8 @@ def _build(runs: list, roots: list[Path], out: Path, doc: Document) -> dict[str,
          "Transport error: held, at the transport's end; placement error: at rest after the release; attitude error: the object's turn "
          "against the turn asked.", rel(placed), "pick_place.csv", 2),
         ("Releasing by vibration: the frequency that lets go", "conf/experiment/release_vibration.yaml: pick and place at 30 Hz, the jaws opening while "
-         "vibrating 1 um at each frequency. A tip's bond lets go once the force that makes the object follow the vibration, A w sqrt((m w)^2 + c^2) "
-         "(m: the object's mass, c: its Stokes drag), reaches its pull-off; the model's frequency for the nominal pull-off, +-object.adhesion.variation. "
+         "vibrating 1 um at each frequency. A tip's bond lets go once the force that makes the object follow the vibration, A w sqrt((M w)^2 + c^2) "
+         "(M: the object's mass and the fluid it entrains, c: the fluid's drag, both of an oscillating sphere), reaches its pull-off; the model's frequency for the nominal pull-off, +-object.adhesion.variation. "
          "Below it a tip drags the object off the place.", rel(shaken), "release_vibration.csv", 1),
         ("Autofocus after the zoom (beyond the paper, Sec. 6)", "conf/experiment/autofocus.yaml: the microscope's lens starts with the plane in focus off the "
          "object's by the offset (the zoomed view's depth of field: 170 um blur by 8.5 px) and searches its focus distance on the frames alone, one frame a lens "

@@ -36,6 +36,7 @@ import math
 from dataclasses import dataclass
 
 from mvsim.schema import AdhesionConfig, MediumConfig, ObjectConfig
+from mvsim.sim.medium import stokes_drag
 
 REST = 1e-9  # internal length (um): an indentation below this, with no force, has recovered
 
@@ -110,7 +111,7 @@ def vibration_force(mass: float, radius: float, medium: MediumConfig, amplitude:
     w = 2.0 * math.pi * frequency
     eta, rho = medium.viscosity, medium.density
     # R / delta and rho delta written without delta, which is infinite in a fluid of no density.
-    drag = 6.0 * math.pi * eta * radius + 6.0 * math.pi * radius**2 * math.sqrt(eta * rho * w / 2.0)
+    drag = stokes_drag(medium, radius) + 6.0 * math.pi * radius**2 * math.sqrt(eta * rho * w / 2.0)
     entrained = 3.0 * math.pi * radius**2 * math.sqrt(2.0 * eta * rho / w) + 2.0 / 3.0 * math.pi * radius**3 * rho if w > 0 else 0.0
     return amplitude * w * math.hypot((mass + entrained) * w, drag)
 
