@@ -1,4 +1,3 @@
-import dataclasses
 import json
 import math
 
@@ -157,7 +156,7 @@ def _gripper_end(config, shift_px=(0.0, 0.0)):
         # Draw the object shifted in the image; the physics does not move it.
         scene = snapshot(loop.plant, cfg.scene)
         res = loop.camera.position_resolution
-        shapes = tuple(dataclasses.replace(s, polygon=s.polygon + np.array([du * res, -dv * res])) if s.name == "object" else s for s in scene.shapes)
+        shapes = tuple(s.moved((du * res, -dv * res)) if s.name == "object" else s for s in scene.shapes)
         return loop.renderer.render(Scene(shapes), loop.camera)
 
     loop.render_frame = render

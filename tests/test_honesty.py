@@ -82,7 +82,7 @@ def test_scrambled_truth_leaves_every_command_and_measurement_unchanged(config, 
 
 # -- image dependence ----------------------------------------------------------------------------
 def _shifted(scene: Scene, moves: dict[str, tuple[float, float]]) -> Scene:
-    return Scene(tuple(dataclasses.replace(s, polygon=s.polygon + np.asarray(moves.get(s.name, (0.0, 0.0)))) for s in scene.shapes))
+    return Scene(tuple(s.moved(moves.get(s.name, (0.0, 0.0))) for s in scene.shapes))
 
 
 def _probe(cfg, stage_name: str, moves: dict[str, tuple[float, float]], at: int = 3):

@@ -4,7 +4,8 @@ import pytest
 from mvsim.imaging.camera import Camera
 from mvsim.imaging.render import Renderer
 from mvsim.schema import Config
-from mvsim.sim.geometry import aligned_pose, disc_outline, initial_scene, plane_z, rectangle, to_world
+from mvsim.sim.geometry import aligned_pose, initial_scene, plane_z, rectangle, to_world
+from mvsim.sim.scene import disc_outline
 from mvsim.sim.scene import Scene, Shape
 
 BG, FG = 200, 40
@@ -191,7 +192,7 @@ def test_a_squeezed_outline_finds_each_edge_pixels_nearest_segment():
     pointPolygonTest over every segment), whatever segment its angle names first."""
 
     from mvsim.imaging import coverage
-    from mvsim.sim.geometry import disc_outline
+    from mvsim.sim.scene import disc_outline
 
     cam = _camera(96)
     outline = disc_outline((0.0, 0.0), 30e-6, [(0.0, 1.0, 4e-6), (0.0, -1.0, 4e-6)], 1440, 0.3)
@@ -236,3 +237,53 @@ def test_convex_signed_distance_is_the_distance_to_the_outline():
     np.testing.assert_allclose(convex_signed_distance(pts, poly), want, atol=1e-4)
     np.testing.assert_allclose(convex_signed_distance(pts, poly[::-1]), want, atol=1e-4)  # either orientation
 
+
+
+def test_turned_boxes_take_their_exact_coverage_on_every_pixel():
+    """Seeded boxes at every angle and size: each pixel, not only the band's, is clip(0.5 - d) of its
+    signed distance d to the outline. The band found from the box's half-planes must reach past
+    where OpenCV's fill spills (up to 1.84 px outside): a band 1 px wide leaves filled pixels outside."""
+    from mvsim.imaging.canvas import Canvas
+    from mvsim.imaging.coverage import convex_signed_distance
+
+    rng = np.random.default_rng(3)
+    yy, xx = np.mgrid[0:120, 0:120]
+    centres = np.stack([xx.ravel(), yy.ravel()], axis=1).astype(float)
+    for _ in range(150):
+        half = np.array([rng.uniform(1.0, 50.0), rng.uniform(1.0, 15.0)])
+        c, s = np.cos(a := rng.uniform(0.0, np.pi)), np.sin(a)
+        uv = (np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * half) @ np.array([[c, s], [-s, c]]) + rng.uniform(40.0, 80.0, 2)
+        canvas = Canvas((120, 120), float(BG), 0.0)
+        canvas.draw([("box", float(FG), uv, (0.0, 0.0), None)], _camera(120))
+        want = BG + np.clip(0.5 - convex_signed_distance(centres, uv), 0.0, 1.0) * (FG - BG)
+        np.testing.assert_allclose(canvas.radiance.ravel(), want, atol=1e-3)
+
+
+def test_a_disc_draws_as_its_polygon_does():
+    """The object's band found from its disc (rows of the disc and its flats, each pixel's segment
+    from its angle about the centre) gives the very pixels of the band marked by drawing the
+    polygon's outline: seeded discs of every size, 0-3 flats, coarse and fine outlines."""
+    from mvsim.sim.scene import Disc
+
+    rng = np.random.default_rng(5)
+    cam = _camera(160)
+    for _ in range(60):
+        r = rng.uniform(5e-6, 75e-6)
+        cuts = tuple((np.cos(a), np.sin(a), rng.uniform(0.0, 0.3) * r) for a in rng.uniform(0.0, 2 * np.pi, rng.integers(0, 4)))
+        disc = Disc(tuple(rng.uniform(-8e-6, 8e-6, 2)), r, cuts, int(rng.choice([96, 360, 1440])), rng.uniform(0.0, 6.0))
+        r1, r2 = (Renderer(cam.resolution, BG, 0.0, 0.0, np.random.default_rng(0)) for _ in range(2))
+        fast = r1.render(Scene((Shape("object", disc.outline, FG, (0.0, 0.0), disc),)), cam)
+        marked = r2.render(Scene((Shape("object", disc.outline, FG, (0.0, 0.0)),)), cam)
+        np.testing.assert_array_equal(fast, marked)
+
+
+def test_a_shape_and_its_disc_move_together():
+    from mvsim.sim.scene import Disc
+
+    disc = Disc((0.0, 0.0), 10e-6, ((1.0, 0.0, 1e-6),), 96, 0.0)
+    shape = Shape("object", disc.outline, FG, (0.0, 0.0), disc)
+    moved = shape.moved((2e-6, -1e-6))
+    np.testing.assert_allclose(moved.polygon, shape.polygon + [2e-6, -1e-6], atol=1e-18)
+    assert moved.disc.centre == (2e-6, -1e-6)
+    with pytest.raises(ValueError, match="disc's outline"):
+        Shape("object", disc.outline + 1e-6, FG, (0.0, 0.0), disc)

@@ -18,16 +18,21 @@ import math
 import cv2
 import numpy as np
 
+from mvsim.imaging.band import SHIFT, DiscPx, band_pixels, disc_segments, marked_band, polygon_planes
 from mvsim.imaging.camera import Camera
-from mvsim.imaging.coverage import STAR_SPAN_PX, band_signed_distance, blend, convex_signed_distance, interval_cover, is_pixel_aligned_box, is_small_convex, is_smooth, smooth_signed_distance, star_angles
+from mvsim.imaging.coverage import STAR_SPAN_PX, band_signed_distance, blend, convex_signed_distance, interval_cover, is_pixel_aligned_box, is_small_convex, is_smooth, smooth_signed_distance
 
-_SHIFT = 8  # fractional bits OpenCV uses for vertex coordinates
 # An outline that moved by at most this (px) since the last frame reuses that frame's edge band:
 # an edge shift of 1e-3 px changes an edge pixel by 0.2 grey levels at most, below one level.
 REUSE_TOLERANCE_PX = 1e-3
-_SCALE = float(1 << _SHIFT)
+_SCALE = float(1 << SHIFT)
+# px: the band holds every pixel this near the outline, outside and inside. Its partly covered pixels
+# are within 0.5; beyond, OpenCV's fill decides, which fills pixels up to 1.84 px outside a polygon
+# with 8 fractional bits (measured on 2000 turned boxes) and misses none more than 0.7 px inside.
+BAND_OUTSIDE_PX = 2.0
+BAND_INSIDE_PX = 1.0
 SMALL_BOX_PX = 8000  # px: a pixel-aligned box up to this size is blended in one pass, a larger one filled in its core
-Outline = tuple[str, float, np.ndarray, tuple[float, float]]  # a shape's name, grey level, vertices (px) and heights (m)
+Outline = tuple[str, float, np.ndarray, tuple[float, float], DiscPx | None]  # a shape's name, grey level, vertices (px), heights (m) and disc
 PixelBox = tuple[int, int, int, int]  # x0, y0, x1, y1, px
 
 
@@ -70,7 +75,7 @@ class Canvas:
         if self._drawn is None or self._drawn[0] != camera or len(self._drawn[1]) != len(outlines):
             return None
         moved = []
-        for i, ((name, grey, uv, heights), (drawn_name, drawn_grey, drawn_uv, drawn_heights)) in enumerate(zip(outlines, self._drawn[1])):
+        for i, ((name, grey, uv, heights, _), (drawn_name, drawn_grey, drawn_uv, drawn_heights, _)) in enumerate(zip(outlines, self._drawn[1])):
             if name != drawn_name or uv.shape != drawn_uv.shape:
                 return None
             if grey != drawn_grey or heights != drawn_heights or np.abs(uv - drawn_uv).max() > REUSE_TOLERANCE_PX:
@@ -85,7 +90,7 @@ class Canvas:
             self._draw_all(outlines, camera)
         if self._shape_boxes is not None:
             self.boxes = [b for b in self._shape_boxes if b is not None]
-        self._drawn = (camera, [(name, grey, uv.copy(), heights) for name, grey, uv, heights in outlines])
+        self._drawn = (camera, [(name, grey, uv.copy(), heights, disc) for name, grey, uv, heights, disc in outlines])
         return touched
 
     def _redraw(self, outlines: list[Outline], moved: list[int]) -> list[PixelBox] | None:
@@ -120,8 +125,8 @@ class Canvas:
         for i in moved:
             if i in boxes_moved:
                 continue
-            name, grey, uv, _ = outlines[i]
-            new[i] = self._draw(canvas, uv, grey, name, cover)
+            name, grey, uv, _, disc = outlines[i]
+            new[i] = self._draw(canvas, uv, grey, name, cover, disc)
             # A shape that moved a little overlaps its old box: the two as one box, written once.
             a, b = old[i], new[i]
             if a is not None and b is not None and _meet(a, b):
@@ -173,7 +178,7 @@ class Canvas:
             self.boxes = self._draw_layers(outlines, camera)
             self._shape_boxes = None
             return
-        shape_boxes = [self._draw(canvas, uv, grey, name, cover) for name, grey, uv, _ in outlines]
+        shape_boxes = [self._draw(canvas, uv, grey, name, cover, disc) for name, grey, uv, _, disc in outlines]
         boxes = [b for b in shape_boxes if b is not None]
         self._shape_boxes = shape_boxes
         if self.blur_sigma > 0 and boxes:
@@ -195,8 +200,8 @@ class Canvas:
             self._layer = np.zeros_like(canvas)
         layer = self._layer
         boxes = []
-        for name, grey, uv, heights in outlines:
-            box = self._draw(layer, uv, 1.0, name)
+        for name, grey, uv, heights, disc in outlines:
+            box = self._draw(layer, uv, 1.0, name, None, disc)
             if box is None:
                 continue
             sigma = math.hypot(self.blur_sigma, camera.blur_sigma(*heights))
@@ -214,7 +219,7 @@ class Canvas:
             boxes.append(box)
         return boxes
 
-    def _draw(self, img: np.ndarray, uv: np.ndarray, grey: float, shape_id: str = "", covered: np.ndarray | None = None):
+    def _draw(self, img: np.ndarray, uv: np.ndarray, grey: float, shape_id: str = "", covered: np.ndarray | None = None, disc: DiscPx | None = None):
         """Composite one polygon (vertices in px) onto ``img``; returns its pixel box.
 
         With ``covered`` (what earlier shapes cover of each pixel, updated here) an edge pixel
@@ -264,41 +269,25 @@ class Canvas:
             self._fill(img, pts, bx, by, cover, grey, covered)
             return (x0, y0, x1, y1)
         pts = np.rint(uv * _SCALE).astype(np.int32)
-        labels = self._labels
         convex = is_small_convex(uv)
-        smooth = not convex and is_smooth(uv)
-        star = star_angles(uv) if not convex and uv.shape[0] >= 12 else None
-        if convex or star is not None:
-            # One call marks the band (the same pixels as its segments' lines one by one). A small
-            # convex outline needs no segment per pixel; a star-shaped one's follows from the pixel's
-            # angle about the centroid.
-            cv2.polylines(labels, [pts], True, 1, 3, cv2.LINE_8, _SHIFT)
+        if convex or disc is not None:
+            # The band from the outline's half-planes (and disc), row by row (a disc's polygon lies
+            # up to one edge's length inside the disc's outline).
+            planes = polygon_planes(uv) if convex else disc.planes
+            inside = BAND_INSIDE_PX + (0.0 if convex else disc.chord)
+            bx, by = band_pixels(extent, None if convex else disc, planes, BAND_OUTSIDE_PX, inside)
+            if bx.size == 0:
+                return None
+            centres = np.stack([bx, by], axis=1).astype(float)
+            if convex:
+                sd = convex_signed_distance(centres, uv)
+            else:
+                seg = disc_segments(bx, by, disc)
+                sd = smooth_signed_distance(centres, seg, uv) if is_smooth(uv) else band_signed_distance(centres, seg, uv, STAR_SPAN_PX)
         else:
-            for i in range(pts.shape[0]):
-                # Each outline segment marks the 3 px band around it with its index + 1.
-                cv2.line(labels, tuple(pts[i]), tuple(pts[(i + 1) % pts.shape[0]]), i + 1, 3, cv2.LINE_8, _SHIFT)
-        found = cv2.findNonZero(labels[y0:y1, x0:x1])
-        if found is None:
-            return None
-        found = found.reshape(-1, 2)
-        bx = found[:, 0] + x0
-        by = found[:, 1] + y0
-        if star is not None:
-            centre, a0, direction, rel = star
-            a = np.mod(direction * (np.arctan2(by - centre[1], bx - centre[0]) - a0), 2 * np.pi)
-            seg = np.searchsorted(rel, a, side="right") - 1
-        elif not convex:
-            seg = labels[by, bx].astype(np.int64) - 1
-        labels[by, bx] = 0
-        centres = np.stack([bx, by], axis=1).astype(float)
-        if convex:
-            sd = convex_signed_distance(centres, uv)
-        elif smooth:
-            sd = smooth_signed_distance(centres, seg, uv)
-        else:
-            # A band pixel's angular segment lies within a few px of its nearest (where a flat
-            # meets the arc, about the band's width along the outline): search that far.
-            sd = band_signed_distance(centres, seg, uv, 3.0 if star is None else STAR_SPAN_PX)
+            bx, by, sd = marked_band(self._labels, uv, pts, extent)
+            if bx is None:
+                return None
         cover = np.clip(0.5 - sd, 0.0, 1.0).astype(np.float32)
         self._fill(img, pts, bx, by, cover, grey, covered)
         self._bands[shape_id] = (grey, uv.copy(), pts, bx, by, cover)
@@ -307,14 +296,14 @@ class Canvas:
     def _fill(self, img: np.ndarray, pts: np.ndarray, bx: np.ndarray, by: np.ndarray, cover: np.ndarray, grey: float, covered: np.ndarray | None) -> None:
         """Fill a polygon's interior and blend its edge band (pixels ``bx``, ``by`` covered ``cover``)."""
         under = img[by, bx]
-        cv2.fillPoly(img, [pts], grey, cv2.LINE_8, _SHIFT)
+        cv2.fillPoly(img, [pts], grey, cv2.LINE_8, SHIFT)
         g = np.float32(grey)
         if covered is None:
             img[by, bx] = under + cover * (g - under)
             return
         prev = covered[by, bx]
         img[by, bx] = blend(under, cover, g, prev, self.grey)
-        cv2.fillPoly(covered, [pts], 1.0, cv2.LINE_8, _SHIFT)
+        cv2.fillPoly(covered, [pts], 1.0, cv2.LINE_8, SHIFT)
         covered[by, bx] = np.minimum(prev + cover, 1.0)
 
 

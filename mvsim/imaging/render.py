@@ -11,6 +11,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from mvsim.imaging.band import disc_in_pixels
 from mvsim.imaging.camera import Camera
 from mvsim.imaging.canvas import Canvas, Outline
 from mvsim.imaging.sensor import Draw, Exposure, FrameSource
@@ -101,7 +102,7 @@ class Renderer:
 
     @staticmethod
     def _outlines(scene: Scene, camera: Camera) -> list[Outline]:
-        return [(shape.name, float(shape.grey), camera.project(shape.polygon), tuple(shape.heights)) for shape in scene.shapes]
+        return [(shape.name, float(shape.grey), camera.project(shape.polygon), tuple(shape.heights), None if shape.disc is None else disc_in_pixels(shape.disc, camera)) for shape in scene.shapes]
 
     def _render(self, outlines: list[Outline], camera: Camera, frame: np.ndarray, fresh: bool, moved: list[int] | None | str = "unknown") -> np.ndarray:
         if camera.resolution != self.resolution:

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mvsim.schema import GripperConfig, ObjectConfig, SceneConfig
-from mvsim.sim.scene import Scene, Shape
+from mvsim.sim.scene import Disc, Scene, Shape
 
 
 def rectangle(x0: float, x1: float, y0: float, y1: float) -> np.ndarray:
@@ -78,28 +78,10 @@ def tips_centre(g: GripperConfig, pose: GripperPose) -> np.ndarray:
     return to_world(np.array([[g.reach, 0.0]]), pose.x, pose.y, pose.angle)[0]
 
 
-def disc_outline(center: tuple[float, float], radius: float, cuts: list[tuple[float, float, float]], vertices: int, start: float = 0.0) -> np.ndarray:
-    """Closed outline (vertices, 2), m, of a disc of ``radius`` flattened by ``cuts``.
-
-    Each cut (nx, ny, u) is a flat contact: the plane u (m) inside the disc,
-    facing the unit normal (nx, ny) that points from the part into the
-    object. Vertices at equal angles from ``start`` (rad); one that falls on
-    a flat lies on its plane, so a flat spanning two vertices is exact.
-    """
-    a = np.arange(vertices) * (2.0 * np.pi / vertices) + start
-    d = np.stack([np.cos(a), np.sin(a)], axis=1)
-    r = np.full(vertices, float(radius))
-    for nx, ny, u in cuts:
-        facing = -(d[:, 0] * nx + d[:, 1] * ny)  # along the direction towards the part
-        on = facing > 0.0
-        r[on] = np.minimum(r[on], (radius - u) / facing[on])
-    return np.stack([center[0] + r * d[:, 0], center[1] + r * d[:, 1]], axis=1)
-
-
-def world_scene(gripper: GripperConfig, pose: GripperPose, object_outline: np.ndarray, object_z: float, scene: SceneConfig) -> Scene:
-    """The object's outline (m; its silhouette, the equator at height ``object_z``, m) and the
-    gripper at ``pose``, back to front."""
-    obj = Shape("object", object_outline, scene.object, (object_z, object_z))
+def world_scene(gripper: GripperConfig, pose: GripperPose, body: Disc, object_z: float, scene: SceneConfig) -> Scene:
+    """The object's outline (``body``, m; its silhouette, the equator at height ``object_z``, m)
+    and the gripper at ``pose``, back to front."""
+    obj = Shape("object", body.outline, scene.object, (object_z, object_z), body)
     return Scene(tuple([obj] + gripper_shapes(gripper, pose, scene)))
 
 
@@ -107,8 +89,12 @@ def initial_scene(gripper: GripperConfig, obj: ObjectConfig, scene: SceneConfig,
     """The undeformed object and the gripper at ``pose`` (default: the configured start)."""
     if pose is None:
         pose = GripperPose(gripper.position[0], gripper.position[1], gripper.angle, gripper.jaw_gap, gripper.plunger_position)
-    ring = disc_outline((obj.position[0], obj.position[1]), obj.diameter / 2.0, [], scene.outline_vertices, gripper.angle + np.pi / 2.0)
-    return world_scene(gripper, pose, ring, obj.position[2], scene)
+    return world_scene(gripper, pose, undeformed(gripper, obj, scene), obj.position[2], scene)
+
+
+def undeformed(gripper: GripperConfig, obj: ObjectConfig, scene: SceneConfig) -> Disc:
+    """The object as configured, its outline's vertices starting on the squeeze axis."""
+    return Disc((obj.position[0], obj.position[1]), obj.diameter / 2.0, (), scene.outline_vertices, gripper.angle + np.pi / 2.0)
 
 
 def aligned_pose(gripper: GripperConfig, obj: ObjectConfig) -> GripperPose:

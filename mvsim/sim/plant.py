@@ -38,9 +38,9 @@ import pymunk
 from mvsim.schema import GripperConfig, MediumConfig, ObjectConfig, SceneConfig
 from mvsim.sim.actuators import make_axes
 from mvsim.sim.bodies import body_origins, distance_outside, gripper_body_parts, penetrations
-from mvsim.sim.geometry import GripperPose, disc_outline, tips_centre, world_scene
+from mvsim.sim.geometry import GripperPose, tips_centre, world_scene
 from mvsim.sim.medium import Medium, moves
-from mvsim.sim.scene import Scene
+from mvsim.sim.scene import Disc, Scene
 from mvsim.sim.equilibrium import displacement, face_grip, held_displacement, turns_held
 from mvsim.sim.softobject import REST, Contact, ContactLaw, breaks, mass, pull_off_force, settle, vibration_force
 from mvsim.sim.state import Command, GroundTruth
@@ -116,7 +116,7 @@ class Plant:
         self._radius = obj.diameter / 2.0 / LENGTH
         self._centre = (obj.position[0] / LENGTH, obj.position[1] / LENGTH)
         self._attitude = 0.0  # rad, world (GroundTruth.object_angle)
-        self._outline: tuple[tuple, np.ndarray] | None = None  # the last outline built, and for which state
+        self._outline: dict[int, tuple[tuple, Disc]] = {}  # by vertex count: the last object geometry built, and for which state
         self._friction = obj.substrate_friction / FORCE
         self._tip_friction = float(obj.tip_friction)  # Coulomb coefficient at the jaws' faces
         self._law = ContactLaw.of(obj, STIFFNESS, TIME).step(self._dt)
@@ -313,18 +313,17 @@ class Plant:
         """The object's flattened patches: (nx, ny, indentation m), normal from the part into the object."""
         return [(c.normal[0], c.normal[1], c.u * LENGTH) for c in self._contacts.values() if c.u > 0.0]
 
-    def object_outline(self, vertices: int = 96) -> np.ndarray:
-        """The object's outline (vertices, 2), m: the disc flattened where it is indented."""
+    def object_disc(self, vertices: int = 96) -> Disc:
+        """The object as plain geometry: the disc flattened where it is indented, outlined by ``vertices``."""
         c = self._centre
         start = self._stage_pose[2] + math.pi / 2.0  # vertices on the squeeze axis
         key = (c, self._radius, tuple(self.cuts()), vertices, start)
-        # The outline is asked for by the scene and the truth every period, and is the same while the
-        # object rests: kept (read-only) for the last state it was built for.
-        if self._outline is None or self._outline[0] != key:
-            outline = disc_outline((c[0] * LENGTH, c[1] * LENGTH), self._radius * LENGTH, list(key[2]), vertices, start)
-            outline.flags.writeable = False
-            self._outline = (key, outline)
-        return self._outline[1]
+        # Asked for by the scene and the truth every period, and the same while the object rests:
+        # kept (its outline built once) for the last state it was built for.
+        kept = self._outline.get(vertices)
+        if kept is None or kept[0] != key:
+            kept = self._outline[vertices] = (key, Disc((c[0] * LENGTH, c[1] * LENGTH), self._radius * LENGTH, key[2], vertices, start))
+        return kept[1]
 
     def pose(self) -> GripperPose:
         bx, by, th = self._stage_pose
@@ -338,7 +337,7 @@ class Plant:
     def truth(self) -> GroundTruth:
         """The ground truth now, SI."""
         pose = self.pose()
-        outline_pts = self.object_outline(_LENGTH_VERTICES)
+        outline_pts = self.object_disc(_LENGTH_VERTICES).outline
         n = np.array([-math.sin(pose.angle), math.cos(pose.angle)])
         proj = outline_pts @ n
         th = pose.angle
@@ -371,4 +370,4 @@ class Plant:
 
 def snapshot(plant: Plant, scene: SceneConfig) -> Scene:
     """The plant's state as the renderer's plain geometry (plant -> scene)."""
-    return world_scene(plant.g, plant.pose(), plant.object_outline(scene.outline_vertices), plant.obj.position[2], scene)
+    return world_scene(plant.g, plant.pose(), plant.object_disc(scene.outline_vertices), plant.obj.position[2], scene)

@@ -24,7 +24,7 @@ from mvsim.imaging.camera import Camera
 from mvsim.imaging.render import Renderer
 from mvsim.schema import Config, GapMethod
 from mvsim.schema.seeding import component_rng
-from mvsim.sim.geometry import GripperPose, aligned_pose, disc_outline, plane_z, world_scene
+from mvsim.sim.geometry import GripperPose, aligned_pose, plane_z, undeformed, world_scene
 from mvsim.sim.scene import Scene, Shape
 from mvsim.vision.pipeline import FLAT_FIELD_FRAMES, Vision
 
@@ -45,12 +45,10 @@ class Resolution:
 
 def _scene(cfg: Config, pose: GripperPose, jaw_shift: float) -> Scene:
     """The aligned scene with the upper (left) jaw moved ``jaw_shift`` m away from the axis."""
-    o = cfg.object
-    body = disc_outline((o.position[0], o.position[1]), o.diameter / 2.0, [], cfg.scene.outline_vertices, cfg.gripper.angle + np.pi / 2.0)
-    scene = world_scene(cfg.gripper, pose, body, cfg.object.position[2], cfg.scene)
+    scene = world_scene(cfg.gripper, pose, undeformed(cfg.gripper, cfg.object, cfg.scene), cfg.object.position[2], cfg.scene)
     c, s = np.cos(pose.angle), np.sin(pose.angle)
     normal = np.array([-s, c]) * jaw_shift
-    return Scene(tuple(Shape(sh.name, sh.polygon + normal if sh.name == "jaw_left" else sh.polygon, sh.grey, sh.heights) for sh in scene.shapes))
+    return Scene(tuple(Shape(sh.name, sh.polygon + normal, sh.grey, sh.heights) if sh.name == "jaw_left" else sh for sh in scene.shapes))
 
 
 def measure(cfg: Config, method: GapMethod) -> Resolution:
