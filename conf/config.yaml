@@ -16,6 +16,8 @@ defaults:
   - experiment: null
   # sweeps run in parallel worker processes (hydra-joblib-launcher), n_jobs = all cores
   - override hydra/launcher: joblib
+  # the basic sweeper's grid (or a fraction of it: hydra.sweeper.fraction), its jobs checked by a covering subset
+  - override hydra/sweeper: design
   - override hydra/job_logging: mvsim
 
 sample_hz: 30            # Hz, control and camera sample frequency

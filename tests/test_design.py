@@ -90,3 +90,31 @@ def test_the_report_finds_the_design_and_estimates_each_effect_from_the_fraction
     assert eff["angle"] == pytest.approx(0.0) and eff["actuator"] == pytest.approx(0.0)
     full = _table(design_points(swept, []), lambda p: 50.0)
     assert robustness.design(full).startswith("full factorial")
+
+
+def test_the_sweep_checks_a_covering_subset_of_its_jobs():
+    """force_control's grid: 4 rates x 4 controllers (a config group) x 2 gap methods. The jobs checked
+    before the first starts hold every value and every controller, in 8 compositions, not 32."""
+    from mvsim.runner.design import covering_jobs
+
+    jobs = [[f"sample_hz={hz}", f"controller/force={c}", f"vision.gap_method={m}"] for hz in (10, 20, 30, 40) for c in ("p", "pi", "positional_pid", "incremental_pid") for m in ("center_point", "find_peaks")]
+    kept = covering_jobs(jobs, lambda key: key == "controller/force")
+    assert {o for job in kept for o in job} == {o for job in jobs for o in job}
+    assert len(kept) == 8 and kept[0] == jobs[0]
+    # Two group keys: every combination of their choices is composed.
+    jobs = [[f"camera={c}", f"actuator={a}", f"seed={s}"] for c in ("ideal", "microscope") for a in ("ideal", "piezo") for s in range(3)]
+    kept = covering_jobs(jobs, lambda key: key in ("camera", "actuator"))
+    assert {tuple(j[:2]) for j in kept} == {tuple(j[:2]) for j in jobs} and {j[2] for j in kept} == {"seed=0", "seed=1", "seed=2"}
+
+
+def test_a_bad_value_late_in_a_sweep_stops_it_before_any_job_runs(tmp_path):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    mvsim = Path(sys.executable).with_name("mvsim")
+    out = tmp_path / "sweep"
+    proc = subprocess.run([str(mvsim), "-m", "sample_hz=10,20,abc", "controller/force=p,pi", "stop_after=gripper_position", f"hydra.sweep.dir={out}", "hydra/launcher=basic"], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 2, proc.stderr
+    assert "sample_hz" in proc.stderr
+    assert not list(out.glob("*/status.json"))

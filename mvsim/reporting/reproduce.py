@@ -2,10 +2,13 @@
 
 Writes ``runs/plan.json`` (every experiment, its run count and sweep
 directory) first, then runs each experiment of conf/experiment/ as a Hydra
-multirun (joblib launcher, ``--jobs`` worker processes) into
-``runs/<experiment>/``, showing runs done of total with the elapsed time and an
-ETA, then builds the report (:mod:`mvsim.reporting`) from every run there:
-``--only`` updates those experiments and keeps the others' runs in the report.
+multirun into ``runs/<experiment>/``, in order and on ``--jobs`` cores: a sweep
+of more than SMALL_SWEEP runs takes them all (joblib launcher, a worker
+process each), a smaller one runs in its own process on one core (the basic
+launcher) beside the next small one. It shows runs done of total with the
+elapsed time and an ETA, then builds the report (:mod:`mvsim.reporting`) from
+every run there: ``--only`` updates those experiments and keeps the others'
+runs in the report.
 
 A rerun resumes: runs that finished with the same resolved config are kept,
 everything else (missing, interrupted, killed, changed) runs again. ``--fresh``
@@ -15,6 +18,7 @@ workers; so does killing this process (the sweep watches it).
 
 from __future__ import annotations
 
+import math
 import os
 import signal
 import subprocess
@@ -113,29 +117,81 @@ class _Progress:
             self.bar.close()
 
 
-def run_experiment(name: str, sweep_dir: Path, jobs: int, fresh: bool, done_before: int, progress: _Progress) -> int:
+# runs: a sweep this small runs in its own process (Hydra's basic launcher) on one core, beside another
+# one: a joblib worker's start (its imports, ~1.7 s) costs more than the parallel runs save.
+SMALL_SWEEP = 4
+POLL = 0.1  # s between looks at the sweeps' progress
+
+
+def sweep_cores(runs: int, jobs: int) -> int:
+    """The cores an experiment of ``runs`` runs takes: one for a small sweep, else up to ``jobs``."""
+    return 1 if runs <= SMALL_SWEEP else max(1, min(runs, jobs))
+
+
+def experiment_command(name: str, sweep_dir: Path, cores: int, fresh: bool) -> list[str]:
+    """The ``mvsim -m`` command line of one experiment's sweep on ``cores`` cores."""
     mvsim = Path(sys.executable).with_name("mvsim")
-    cmd = [str(mvsim), "-m", f"experiment={name}", f"hydra.sweep.dir={sweep_dir}", f"hydra.launcher.n_jobs={jobs}", "overwrite=true" if fresh else "resume=true"]
-    sweep_dir.parent.mkdir(parents=True, exist_ok=True)
-    return _watched(cmd, sweep_dir.parent / f"{name}.log", sweep_dir, name, done_before, progress)
+    launcher = "hydra/launcher=basic" if cores == 1 else f"hydra.launcher.n_jobs={cores}"
+    return [str(mvsim), "-m", f"experiment={name}", f"hydra.sweep.dir={sweep_dir}", launcher, "overwrite=true" if fresh else "resume=true"]
+
+
+def _start(cmd: list[str], log_path: Path) -> subprocess.Popen:
+    log_path.parent.mkdir(parents=True, exist_ok=True)
+    with log_path.open("w") as log:
+        return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env={**os.environ, "MVSIM_PARENT_PID": str(os.getpid())})
+
+
+def run_experiments(names: list[str], sizes: dict[str, int], runs_dir: Path, jobs: int, fresh: bool, done_before: int, progress: "_Progress") -> tuple[dict[str, int], dict[str, tuple[float, float]]]:
+    """Each experiment's sweep, in order, as many at once as the cores allow (a sweep waits for
+    the cores it takes): each one's exit code, and its (start, end) on the perf_counter clock, s.
+    An interrupt stops the running sweeps (:func:`_stop`) and is raised again."""
+    pending = list(names)
+    running: dict[str, tuple[subprocess.Popen, int]] = {}
+    codes: dict[str, int] = {}
+    spans: dict[str, tuple[float, float]] = {}
+    last = None
+    try:
+        while pending or running:
+            free = jobs - sum(c for _, c in running.values())
+            while pending and (sweep_cores(sizes[pending[0]], jobs) <= free or not running):
+                name = pending.pop(0)
+                cores = sweep_cores(sizes[name], jobs)
+                running[name] = (_start(experiment_command(name, runs_dir / name, cores, fresh), runs_dir / f"{name}.log"), cores)
+                spans[name] = (time.perf_counter(), math.nan)
+                free -= cores
+            for name, (proc, _) in list(running.items()):
+                if proc.poll() is not None:
+                    codes[name] = proc.returncode
+                    spans[name] = (spans[name][0], time.perf_counter())
+                    del running[name]
+            done = done_before + sum(finished(runs_dir / n) for n in spans)
+            if done != last:
+                progress.show(done, ", ".join(running) or names[-1])
+                last = done
+            if running:
+                time.sleep(POLL)
+    except interrupt.Interrupted:
+        for proc, _ in running.values():
+            _stop(proc)
+        raise
+    return codes, spans
 
 
 def _watched(cmd: list[str], log_path: Path, sweep_dir: Path, name: str, done_before: int, progress: _Progress) -> int:
     """Run ``cmd`` (its output to ``log_path``), showing the runs finished below ``sweep_dir``; its exit code.
     An interrupt stops it (:func:`_stop`) and is raised again."""
-    with log_path.open("w") as log:
-        proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env={**os.environ, "MVSIM_PARENT_PID": str(os.getpid())})
-        try:
-            last = None
-            while proc.poll() is None:
-                done = done_before + finished(sweep_dir)
-                if done != last:
-                    progress.show(done, name)
-                    last = done
-                time.sleep(0.5)
-        except interrupt.Interrupted:
-            _stop(proc)
-            raise
+    proc = _start(cmd, log_path)
+    try:
+        last = None
+        while proc.poll() is None:
+            done = done_before + finished(sweep_dir)
+            if done != last:
+                progress.show(done, name)
+                last = done
+            time.sleep(POLL)
+    except interrupt.Interrupted:
+        _stop(proc)
+        raise
     return proc.returncode
 
 
@@ -192,22 +248,23 @@ def _reproduce(args) -> int:
     done = 0
     failed = []
     progress = _Progress(total, t0)
-    walls: dict[str, float] = {}
     try:
-        for name in names:
+        sweeps = [n for n in names if n != "tuned_gains"]
+        codes, spans = run_experiments(sweeps, sizes, runs_dir, args.jobs, args.fresh, done, progress)
+        done += sum(finished(runs_dir / n) for n in sweeps)
+        if "tuned_gains" in names:
             t_step = time.perf_counter()
-            sweep = runs_dir / name
-            if name == "tuned_gains":
-                rc = run_tuning(sweep, args.jobs, args.fresh, done, progress)
-            else:
-                rc = run_experiment(name, sweep, args.jobs, args.fresh, done, progress)
-            done += finished(sweep)
-            walls[name] = time.perf_counter() - t_step
-            if rc != 0:
+            codes["tuned_gains"] = run_tuning(runs_dir / "tuned_gains", args.jobs, args.fresh, done, progress)
+            spans["tuned_gains"] = (t_step, time.perf_counter())
+            done += finished(runs_dir / "tuned_gains")
+        for name in names:
+            if codes.get(name, 0) != 0:
                 failed.append(name)
-                print(f"  {name}: mvsim exited {rc}; see {runs_dir / (name + '.log')}", flush=True)
+                print(f"  {name}: mvsim exited {codes[name]}; see {runs_dir / (name + '.log')}", flush=True)
     finally:
         progress.close()
+    walls = {n: b - a for n, (a, b) in spans.items()}
+    paper = [spans[n] for n in names if n not in STUDIES and n in spans]
     runs_wall = time.perf_counter() - t0
     print(f"  runs done {done}/{total}  elapsed {runs_wall:.0f} s", flush=True)
     summary = reporting.build([runs_dir], args.out)
@@ -220,7 +277,8 @@ def _reproduce(args) -> int:
         "cpu_s": children.user + children.system + children.children_user + children.children_system,
         "pages": summary.get("pages"), "figures": summary.get("figures"),
         "paper_runs": sum(sizes[n] for n in names if n not in STUDIES),
-        "experiment_wall_s": walls, "paper_wall_s": sum(w for n, w in walls.items() if n not in STUDIES),
+        # The paper's sweeps run first, some side by side: from the first one's start to the last one's end.
+        "experiment_wall_s": walls, "paper_wall_s": (max(b for _, b in paper) - min(a for a, _ in paper)) if paper else None,
     })
     size = sum(p.stat().st_size for p in args.out.rglob("*") if p.is_file())
     print(f"report: {args.out / 'index.html'} and {args.out / 'report.pdf'} ({summary['runs']} runs, {summary['failed']} failed or incomplete)")

@@ -8,7 +8,14 @@ the half fraction with the defining relation I = ABC...: with five factors
 (resolution V) every main effect and every two-factor interaction stays
 unconfounded with the others (Montgomery, *Design and Analysis of
 Experiments*, Sec. 8.2). The other swept keys stay full factorial. An empty
-``fraction`` is the basic sweeper.
+``fraction`` is the basic sweeper, and mvsim's default.
+
+Before the first job starts, the sweeper checks that the jobs compose. Hydra's
+checks every job, which costs one composition each (about as much as a short
+run's episode here); :func:`covering_jobs` is a subset that still composes every
+override value and every combination of config-group choices once. A job that
+fails only by a combination of plain values fails when it runs, in its own
+status, as any job that fails does.
 
 :func:`design_points` is the selection itself, a pure function of the swept
 values; ``mvsim-reproduce`` counts the runs with it and the report states the
@@ -85,11 +92,33 @@ class DesignSweeper(BasicSweeper):
         self.launcher = None
         self.fraction = list(fraction or [])
 
+    def validate_batch_is_legal(self, batch) -> None:
+        repository = getattr(self.hydra_context.config_loader, "repository", None) if self.hydra_context is not None else None
+        if repository is None:
+            return super().validate_batch_is_legal(batch)
+        return super().validate_batch_is_legal(covering_jobs(batch, lambda key: repository.group_exists(key.lstrip("+~"))))
+
     def split_arguments(self, overrides: list[Override], max_batch_size: int | None) -> list[list[list[str]]]:  # type: ignore[override]
         jobs = design_jobs(overrides, self.fraction)
         if max_batch_size is None or max_batch_size <= 0:
             return [jobs]
         return [jobs[i:i + max_batch_size] for i in range(0, len(jobs), max_batch_size)]
+
+
+def covering_jobs(jobs, is_group) -> list[list[str]]:
+    """The first jobs (each a list of ``key=value``) that between them hold every override and every
+    combination of the overrides whose keys ``is_group``: the ones that choose the config's files."""
+    seen_overrides: set[str] = set()
+    seen_groups: set[tuple[str, ...]] = set()
+    kept = []
+    for job in jobs:
+        job = list(job)
+        groups = tuple(sorted(o for o in job if "=" in o and is_group(o.split("=", 1)[0])))
+        if groups not in seen_groups or not seen_overrides.issuperset(job):
+            kept.append(job)
+            seen_groups.add(groups)
+            seen_overrides.update(job)
+    return kept
 
 
 def design_jobs(overrides: list[Override], fraction: list[str]) -> list[list[str]]:
