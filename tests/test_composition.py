@@ -89,3 +89,15 @@ def test_a_file_changed_between_two_multiruns_is_read_again(tmp_path):
     assert _tree(first, overrides)["label"] == "first"
     _, second = _loaders(generation=("test", 2))
     assert _tree(second, overrides)["label"] == "second"
+
+
+@pytest.mark.parametrize("overrides", [[], ["camera=microscope", "actuator=piezo"], ["experiment=pick_place"], ["+plant=realistic", "object=hydrogel", "medium=water"]])
+def test_the_runs_config_yaml_is_omegaconfs(overrides):
+    """The YAML a run records of its typed config (without building an OmegaConf tree) is OmegaConf's, byte for byte."""
+    from hydra import compose, initialize_config_module
+
+    from mvsim.runner.configure import build_config, config_yaml
+
+    with initialize_config_module(config_module="mvsim.conf", version_base="1.3"):
+        cfg = build_config(compose(config_name="config", overrides=overrides))
+    assert config_yaml(cfg) == OmegaConf.to_yaml(OmegaConf.structured(cfg))

@@ -119,7 +119,7 @@ class Renderer:
         w, h = self.resolution
         if not self.exposure.identity:
             self.draws = self.exposure.draws(self._rng)
-            frame[...] = self.exposure.expose(self.canvas.radiance, self.draws)
+            frame[...] = self.exposure.expose(self.canvas.radiance, self.draws, self.canvas.boxes, self.canvas.grey)
             dirty = [(0, 0, w, h)]
         else:
             if buffer_current and touched is not None:

@@ -24,6 +24,7 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
+import cv2
 import numpy as np
 
 from mvsim.schema import IlluminationConfig, SensorConfig
@@ -111,6 +112,7 @@ class Exposure:
         self.terms = (1 if self.sensor is not None else 0) + (1 if self.noise_std > 0 else 0)
         w, h = self.resolution
         self.bank = NoiseBank(self.bank_seed, BANK_FRAMES * w * h) if self.terms else None
+        self._maps: tuple | None = None  # a photon sensor's background electrons and noise (:meth:`_electrons_over`)
 
     @property
     def identity(self) -> bool:
@@ -122,34 +124,87 @@ class Exposure:
         w, h = self.resolution
         return [self.bank.draw(rng, w * h) for _ in range(self.terms)] if self.bank is not None else []
 
-    def expose(self, radiance: np.ndarray, draws: list[Draw]) -> np.ndarray:
-        """The mono8 frame (h, w) of ``radiance`` (grey levels as drawn, float32) with the noise of ``draws``."""
+    def expose(self, radiance: np.ndarray, draws: list[Draw], boxes: list[tuple[int, int, int, int]] | None = None, background: float | None = None) -> np.ndarray:
+        """The mono8 frame (h, w) of ``radiance`` (grey levels as drawn, float32) with the noise of ``draws``.
+
+        ``boxes`` (x0, y0, x1, y1; px) and ``background``: the radiance is ``background`` outside
+        the boxes (the renderer knows), so a photon sensor's electrons and noise there are taken
+        from maps made once: the same bytes, fewer passes over the frame."""
         shape = radiance.shape
-        img = radiance if self._light is None else radiance * self._light
         s = self.sensor
         if s is None:
+            img = radiance if self._light is None else radiance * self._light
             if self.noise_std > 0:
-                img = img + self.bank.field(draws[0], shape, np.float32(self.noise_std))
+                # cv2's saturating add rounds half to even as np.rint does: to_mono8(img + noise) in one pass.
+                return cv2.add(img, self.bank.field(draws[0], shape, np.float32(self.noise_std)), dtype=cv2.CV_8U)
             return to_mono8(img)
+        if boxes is None or background is None:
+            electrons = self._electrons(radiance, draws[0])
+        else:
+            electrons = self._electrons_over(float(background), radiance, draws[0], boxes)
+        top = 2**s.bit_depth - 1
+        if self.noise_std > 0:
+            # A pixel holds at most its full well, whatever the gain does after it.
+            np.clip(electrons, 0.0, np.float32(s.full_well), out=electrons)
+            dn = np.multiply(electrons, np.float32(s.gain * top / s.full_well), out=electrons)
+            np.rint(dn, out=dn)
+            np.clip(dn, 0.0, float(top), out=dn)
+            # Mono8 output keeps the ADC's 8 most significant bits.
+            out = np.floor(np.multiply(dn, np.float32(2.0 ** (8 - s.bit_depth)), out=dn), out=dn)
+            # camera.noise_std on a photon sensor: further noise of the electronics, grey levels.
+            return cv2.add(out, self.bank.field(draws[1], shape, np.float32(self.noise_std)), dtype=cv2.CV_8U)
+        # The same steps in fewer passes. Each is monotone, so clipping the electrons to the full well
+        # before the gain and the rounding clips the rounded counts to the full well's count instead;
+        # the 8 most significant bits of an integer count n are floor(n a) = round(n a - (1 - a) / 2)
+        # for a = 2^(8 - bits), all exact in float32, as cv2's saturating cast rounds it.
+        k = np.float32(s.gain * top / s.full_well)
+        dn = np.multiply(electrons, k, out=electrons)
+        np.rint(dn, out=dn)
+        np.clip(dn, 0.0, min(float(np.rint(np.float32(s.full_well) * k)), float(top)), out=dn)
+        a = 2.0 ** (8 - s.bit_depth)
+        return cv2.convertScaleAbs(dn, alpha=a, beta=-(1.0 - a) / 2.0 if a < 1.0 else 0.0)
+
+    def _electrons(self, radiance: np.ndarray, draw: Draw) -> np.ndarray:
+        """A photon sensor's electrons with their shot and read noise, float32 (a new array)."""
+        s = self.sensor
+        img = radiance if self._light is None else radiance * self._light
         # Full-frame arithmetic in place (out=): each temporary frame costs as much as the operation.
         electrons = np.multiply(img, np.float32(s.exposure * s.full_well / 255.0))
         # Shot noise (Poisson, variance = mean) in its Gaussian limit, exact to < 1 % above ~100 e-
         # (the darkest part here holds several hundred), plus read noise: one draw of the summed variance.
         noise = np.add(electrons, np.float32(s.read_noise**2))
         np.sqrt(noise, out=noise)
-        electrons += self.bank.scale_into(draws[0], noise)
-        # A pixel holds at most its full well, whatever the gain does after it.
-        np.clip(electrons, 0.0, np.float32(s.full_well), out=electrons)
-        top = float(2**s.bit_depth - 1)
-        dn = np.multiply(electrons, np.float32(s.gain * top / s.full_well), out=electrons)
-        np.rint(dn, out=dn)
-        np.clip(dn, 0.0, top, out=dn)
-        # Mono8 output keeps the ADC's 8 most significant bits.
-        out = np.floor(np.multiply(dn, np.float32(2.0 ** (8 - s.bit_depth)), out=dn), out=dn)
-        if self.noise_std > 0:
-            # camera.noise_std on a photon sensor: further noise of the electronics, grey levels.
-            return to_mono8(out + self.bank.field(draws[1], shape, np.float32(self.noise_std)))
-        return out.astype(np.uint8)
+        electrons += self.bank.scale_into(draw, noise)
+        return electrons
+
+    def _electrons_over(self, background: float, radiance: np.ndarray, draw: Draw, boxes) -> np.ndarray:
+        """:meth:`_electrons` of a radiance that is ``background`` outside ``boxes``: the background's
+        electrons and noise scale from maps kept per background level, the boxes computed."""
+        if self._maps is None or self._maps[0] != background:
+            e0 = np.multiply(np.full(radiance.shape, background, np.float32) if self._light is None else np.float32(background) * self._light, np.float32(self.sensor.exposure * self.sensor.full_well / 255.0))
+            sd = np.sqrt(np.add(e0, np.float32(self.sensor.read_noise**2)))
+            self._maps = (background, e0, sd, np.negative(sd))
+        _, e0, sd, negative = self._maps
+        offset, sign = draw
+        bank = self.bank.values[offset : offset + radiance.size].reshape(radiance.shape)
+        electrons = np.multiply(sd if sign > 0 else negative, bank)
+        electrons += e0
+        for x0, y0, x1, y1 in boxes:
+            light = None if self._light is None else self._light[y0:y1, x0:x1]
+            electrons[y0:y1, x0:x1] = self._box_electrons(radiance[y0:y1, x0:x1], light, bank[y0:y1, x0:x1], sign)
+        return electrons
+
+    def _box_electrons(self, part: np.ndarray, light: np.ndarray | None, bank: np.ndarray, sign: int) -> np.ndarray:
+        """:meth:`_electrons` of one box, its light and its slice of the noise bank, op for op."""
+        s = self.sensor
+        img = part if light is None else part * light
+        electrons = np.multiply(img, np.float32(s.exposure * s.full_well / 255.0))
+        noise = np.add(electrons, np.float32(s.read_noise**2))
+        np.sqrt(noise, out=noise)
+        if sign < 0:
+            np.negative(noise, out=noise)
+        electrons += np.multiply(noise, bank, out=noise)
+        return electrons
 
     def to_json(self) -> dict[str, Any]:
         """Everything :meth:`from_json` needs to expose the same radiance to the same bytes."""

@@ -16,7 +16,6 @@ from pathlib import Path
 from typing import Any, Callable, Iterator
 
 import numpy as np
-from omegaconf import OmegaConf
 
 from mvsim.control import metrics as M
 from mvsim.control.episode import Loop, StageBase, Step
@@ -26,6 +25,7 @@ from mvsim.data import cache
 from mvsim.data.recorder import Memory, Recorder, image_policy, to_frame
 from mvsim.data.runio import write_json_atomic
 from mvsim.imaging.render import Renderer
+from mvsim.runner.configure import config_yaml
 from mvsim.runner.preview import cameras
 from mvsim.runner.validate import squeeze_velocity
 from mvsim.sim.medium import diffusion_coefficient, moves
@@ -135,13 +135,13 @@ def run_calibration(cfg: Config, out_dir: Path, progress: Progress) -> dict:
         try:
             cal, pairs, loop = calibrate(cfg, recorder, progress=progress)
         except CalibrationFailure as exc:
-            recorder.close({"config": {"yaml": OmegaConf.to_yaml(OmegaConf.structured(cfg))}})
+            recorder.close({"config": {"yaml": config_yaml(cfg)}})
             m = {"calibration": None, "completed": False, "failure": str(exc)}
             write_json_atomic(out_dir / "metrics.json", m)
             log.info(f"calibration failed: {exc}")
             return m
         summary = cal.summary()
-        recorder.close({"config": {"yaml": OmegaConf.to_yaml(OmegaConf.structured(cfg))}, "calibration": {k: json.dumps(v) for k, v in summary.items()}})
+        recorder.close({"config": {"yaml": config_yaml(cfg)}, "calibration": {k: json.dumps(v) for k, v in summary.items()}})
     plots.save_calibration(out_dir / "calibration.png", pairs["gap"], pairs["force"], cal, cfg.object.stiffness, cfg.object.diameter)
     write_json_atomic(out_dir / "calibration.json", summary)
     write_json_atomic(out_dir / "metrics.json", {"calibration": summary})
@@ -303,7 +303,7 @@ def run_episode(cfg: Config, out_dir: Path, progress: Progress) -> dict:
         loop = Loop(cfg, cal, recorder, progress)
         completed, failed, reason = loop.run(pick_place_stages() if cfg.task.name == "pick_place" else episode_stages(), cfg.stop_after)
         m = episode_metrics(cfg, loop, completed, failed, reason, cal, out_dir)
-        recorder.close({"config": {"yaml": OmegaConf.to_yaml(OmegaConf.structured(cfg))}, "metrics": {"json": json.dumps(m)}})
+        recorder.close({"config": {"yaml": config_yaml(cfg)}, "metrics": {"json": json.dumps(m)}})
     write_json_atomic(out_dir / "metrics.json", m)
     log.info(format_summary(m), extra={"headline": headline(m)})
     return m
