@@ -5,7 +5,8 @@ directory) first, then runs each experiment of conf/experiment/ as a Hydra
 multirun into ``runs/<experiment>/``, in order and on ``--jobs`` cores: a sweep
 of more than SMALL_SWEEP runs takes them all (joblib launcher, a worker
 process each), a smaller one runs in its own process on one core (the basic
-launcher) beside the next small one. It shows runs done of total with the
+launcher) beside the next small one, and each of tuned_gains' Optuna studies
+runs on one core beside the next. It shows runs done of total with the
 elapsed time and an ETA, then builds the report (:mod:`mvsim.reporting`) from
 every run there: ``--only`` updates those experiments and keeps the others'
 runs in the report.
@@ -24,6 +25,7 @@ import signal
 import subprocess
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 from omegaconf import OmegaConf
@@ -68,28 +70,29 @@ def finished(sweep_dir: Path) -> int:
     """Runs of a sweep (or of tuned_gains' studies) that have ended, one way or another (their status.json is final)."""
     from mvsim.data.rundir import read_status
 
-    dirs = [*sweep_dir.glob("*/"), *sweep_dir.glob("*/trials/*/"), *sweep_dir.glob("*/preset/")]
+    dirs = [*sweep_dir.glob("*/"), *sweep_dir.glob("*/trials/*/"), *sweep_dir.glob("*/preset/"), *sweep_dir.glob("trials/*/")]
     return sum(1 for p in dirs if (read_status(p) or {}).get("status") not in (None, "running"))
 
 
-def run_tuning(sweep_dir: Path, jobs: int, fresh: bool, done_before: int, progress: "_Progress") -> int:
-    """tuned_gains: one mvsim-tune study per plant and rate (a rerun resumes each; --fresh starts them again)."""
+def tuning_steps(sweep_dir: Path, fresh: bool) -> list["Step"]:
+    """tuned_gains: one mvsim-tune study per plant and rate, each a step on one core (a rerun resumes
+    each; --fresh starts them again). One core each: a study's trials then run one after another, so
+    Optuna's sampler sees them in the same order every time, and two studies side by side cost less
+    than one on two cores (a study of 7 short runs: 8.3 s against 9.7 s, measured here)."""
     import shutil
 
     tune = Path(sys.executable).with_name("mvsim-tune")
     sweep_dir.mkdir(parents=True, exist_ok=True)
     # What a sweep leaves for the report's plan check (mvsim.data.runs): this step has started; its runs are the studies' trials.
     write_json_atomic(sweep_dir / "manifest.json", {"sweep_dir": str(sweep_dir), "studies": list(tuning_studies()), "jobs": None})
-    rc = 0
+    steps = []
     for name, scenario in tuning_studies().items():
         out = sweep_dir / name
         if fresh and out.exists():
             shutil.rmtree(out)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        cmd = [str(tune), "--trials", str(TUNING_TRIALS), "--jobs", str(jobs), "--out", str(out), "--study", name, *scenario]
-        code = _watched(cmd, sweep_dir.parent / f"tuned_gains_{name}.log", sweep_dir, "tuned_gains", done_before, progress)
-        rc = rc or code  # every study runs; the step fails if one did
-    return rc
+        cmd = [str(tune), "--trials", str(TUNING_TRIALS), "--jobs", "1", "--out", str(out), "--study", name, *scenario]
+        steps.append(Step(f"tuned_gains/{name}", cmd, 1, sweep_dir.parent / f"tuned_gains_{name}.log", out))
+    return steps
 
 
 class _Progress:
@@ -120,7 +123,8 @@ class _Progress:
 # runs: a sweep this small runs in its own process (Hydra's basic launcher) on one core, beside another
 # one: a joblib worker's start (its imports, ~1.7 s) costs more than the parallel runs save.
 SMALL_SWEEP = 4
-POLL = 0.1  # s between looks at the sweeps' progress
+POLL = 0.1  # s between looks at whether a step has ended
+COUNT_EVERY = 0.5  # s between counts of the runs done
 
 
 def sweep_cores(runs: int, jobs: int) -> int:
@@ -128,46 +132,65 @@ def sweep_cores(runs: int, jobs: int) -> int:
     return 1 if runs <= SMALL_SWEEP else max(1, min(runs, jobs))
 
 
-def experiment_command(name: str, sweep_dir: Path, cores: int, fresh: bool) -> list[str]:
-    """The ``mvsim -m`` command line of one experiment's sweep on ``cores`` cores."""
+@dataclass(frozen=True)
+class Step:
+    """One process of the reproduction: an experiment's sweep or a tuning study, on ``cores`` cores."""
+
+    name: str
+    cmd: list[str]
+    cores: int
+    log: Path
+    out: Path  # where its runs are (:func:`finished` counts them)
+
+
+def experiment_step(name: str, runs: int, runs_dir: Path, jobs: int, fresh: bool) -> Step:
+    """The ``mvsim -m`` sweep of one experiment of ``runs`` runs on :func:`sweep_cores` cores."""
     mvsim = Path(sys.executable).with_name("mvsim")
+    cores = sweep_cores(runs, jobs)
     launcher = "hydra/launcher=basic" if cores == 1 else f"hydra.launcher.n_jobs={cores}"
-    return [str(mvsim), "-m", f"experiment={name}", f"hydra.sweep.dir={sweep_dir}", launcher, "overwrite=true" if fresh else "resume=true"]
+    cmd = [str(mvsim), "-m", f"experiment={name}", f"hydra.sweep.dir={runs_dir / name}", launcher, "overwrite=true" if fresh else "resume=true"]
+    return Step(name, cmd, cores, runs_dir / f"{name}.log", runs_dir / name)
 
 
-def _start(cmd: list[str], log_path: Path) -> subprocess.Popen:
-    log_path.parent.mkdir(parents=True, exist_ok=True)
-    with log_path.open("w") as log:
-        return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env={**os.environ, "MVSIM_PARENT_PID": str(os.getpid())})
+def _start(step: Step) -> subprocess.Popen:
+    step.log.parent.mkdir(parents=True, exist_ok=True)
+    with step.log.open("w") as log:
+        return subprocess.Popen(step.cmd, stdout=log, stderr=subprocess.STDOUT, env={**os.environ, "MVSIM_PARENT_PID": str(os.getpid())})
 
 
-def run_experiments(names: list[str], sizes: dict[str, int], runs_dir: Path, jobs: int, fresh: bool, done_before: int, progress: "_Progress") -> tuple[dict[str, int], dict[str, tuple[float, float]]]:
-    """Each experiment's sweep, in order, as many at once as the cores allow (a sweep waits for
-    the cores it takes): each one's exit code, and its (start, end) on the perf_counter clock, s.
-    An interrupt stops the running sweeps (:func:`_stop`) and is raised again."""
-    pending = list(names)
+def run_steps(steps: list[Step], jobs: int, progress: "_Progress") -> tuple[dict[str, int], dict[str, tuple[float, float]]]:
+    """Each step in order, as many at once as the ``jobs`` cores allow (a step waits for the cores
+    it takes), showing the runs done: each one's exit code, and its (start, end) on the
+    perf_counter clock, s. An interrupt stops the running steps (:func:`_stop`) and is raised again."""
+    pending = list(steps)
     running: dict[str, tuple[subprocess.Popen, int]] = {}
     codes: dict[str, int] = {}
     spans: dict[str, tuple[float, float]] = {}
-    last = None
+    outs = {step.name: step.out for step in steps}
+    ended = 0  # runs of the steps that have ended
+    last, counted = None, 0.0
     try:
         while pending or running:
             free = jobs - sum(c for _, c in running.values())
-            while pending and (sweep_cores(sizes[pending[0]], jobs) <= free or not running):
-                name = pending.pop(0)
-                cores = sweep_cores(sizes[name], jobs)
-                running[name] = (_start(experiment_command(name, runs_dir / name, cores, fresh), runs_dir / f"{name}.log"), cores)
-                spans[name] = (time.perf_counter(), math.nan)
-                free -= cores
+            while pending and (pending[0].cores <= free or not running):
+                step = pending.pop(0)
+                running[step.name] = (_start(step), step.cores)
+                spans[step.name] = (time.perf_counter(), math.nan)
+                free -= step.cores
             for name, (proc, _) in list(running.items()):
                 if proc.poll() is not None:
                     codes[name] = proc.returncode
                     spans[name] = (spans[name][0], time.perf_counter())
                     del running[name]
-            done = done_before + sum(finished(runs_dir / n) for n in spans)
-            if done != last:
-                progress.show(done, ", ".join(running) or names[-1])
-                last = done
+                    ended += finished(outs[name])
+                    counted = 0.0
+            if time.perf_counter() - counted >= COUNT_EVERY:
+                # Only the running steps' runs are looked at, and not at every poll: they read a status file each.
+                done = ended + sum(finished(outs[n]) for n in running)
+                counted = time.perf_counter()
+                if done != last:
+                    progress.show(done, ", ".join(running) or steps[-1].name)
+                    last = done
             if running:
                 time.sleep(POLL)
     except interrupt.Interrupted:
@@ -175,24 +198,6 @@ def run_experiments(names: list[str], sizes: dict[str, int], runs_dir: Path, job
             _stop(proc)
         raise
     return codes, spans
-
-
-def _watched(cmd: list[str], log_path: Path, sweep_dir: Path, name: str, done_before: int, progress: _Progress) -> int:
-    """Run ``cmd`` (its output to ``log_path``), showing the runs finished below ``sweep_dir``; its exit code.
-    An interrupt stops it (:func:`_stop`) and is raised again."""
-    proc = _start(cmd, log_path)
-    try:
-        last = None
-        while proc.poll() is None:
-            done = done_before + finished(sweep_dir)
-            if done != last:
-                progress.show(done, name)
-                last = done
-            time.sleep(POLL)
-    except interrupt.Interrupted:
-        _stop(proc)
-        raise
-    return proc.returncode
 
 
 def _stop(proc: subprocess.Popen) -> None:
@@ -249,21 +254,23 @@ def _reproduce(args) -> int:
     failed = []
     progress = _Progress(total, t0)
     try:
-        sweeps = [n for n in names if n != "tuned_gains"]
-        codes, spans = run_experiments(sweeps, sizes, runs_dir, args.jobs, args.fresh, done, progress)
-        done += sum(finished(runs_dir / n) for n in sweeps)
+        steps = [experiment_step(n, sizes[n], runs_dir, args.jobs, args.fresh) for n in names if n != "tuned_gains"]
         if "tuned_gains" in names:
-            t_step = time.perf_counter()
-            codes["tuned_gains"] = run_tuning(runs_dir / "tuned_gains", args.jobs, args.fresh, done, progress)
-            spans["tuned_gains"] = (t_step, time.perf_counter())
-            done += finished(runs_dir / "tuned_gains")
+            steps += tuning_steps(runs_dir / "tuned_gains", args.fresh)
+        codes, spans = run_steps(steps, args.jobs, progress)
+        done = sum(finished(runs_dir / n) for n in names)
+        # tuned_gains is its studies together: it fails if one did, and spans them all.
+        studies = [n for n in spans if n.startswith("tuned_gains/")]
+        if studies:
+            codes["tuned_gains"] = next((codes[n] for n in studies if codes[n] != 0), 0)
+            spans["tuned_gains"] = (min(spans[n][0] for n in studies), max(spans[n][1] for n in studies))
         for name in names:
             if codes.get(name, 0) != 0:
                 failed.append(name)
-                print(f"  {name}: mvsim exited {codes[name]}; see {runs_dir / (name + '.log')}", flush=True)
+                print(f"  {name}: exited {codes[name]}; see {runs_dir / (name + '.log')}" + (" and the tuned_gains_*.log there" if name == "tuned_gains" else ""), flush=True)
     finally:
         progress.close()
-    walls = {n: b - a for n, (a, b) in spans.items()}
+    walls = {n: b - a for n, (a, b) in spans.items() if not n.startswith("tuned_gains/")}
     paper = [spans[n] for n in names if n not in STUDIES and n in spans]
     runs_wall = time.perf_counter() - t0
     print(f"  runs done {done}/{total}  elapsed {runs_wall:.0f} s", flush=True)
