@@ -113,6 +113,7 @@ class Exposure:
         w, h = self.resolution
         self.bank = NoiseBank(self.bank_seed, BANK_FRAMES * w * h) if self.terms else None
         self._maps: tuple | None = None  # a photon sensor's background electrons and noise (:meth:`_electrons_over`)
+        self._work: np.ndarray | None = None  # its electrons, overwritten by each frame
 
     @property
     def identity(self) -> bool:
@@ -187,7 +188,10 @@ class Exposure:
         _, e0, sd, negative = self._maps
         offset, sign = draw
         bank = self.bank.values[offset : offset + radiance.size].reshape(radiance.shape)
-        electrons = np.multiply(sd if sign > 0 else negative, bank)
+        # Into a frame kept for it: a fresh 4 MB array costs its page faults, more than the multiply.
+        if self._work is None or self._work.shape != radiance.shape:
+            self._work = np.empty(radiance.shape, np.float32)
+        electrons = np.multiply(sd if sign > 0 else negative, bank, out=self._work)
         electrons += e0
         for x0, y0, x1, y1 in boxes:
             light = None if self._light is None else self._light[y0:y1, x0:x1]
