@@ -260,7 +260,11 @@ def speed_targets(report: Path, benchmarks: Path) -> str | None:
             f"{ep['floor_ratio']:.2f}", ep["floor_ratio"] <= 1.5)
     if mic:
         row("`camera=microscope` >= 12x", "benchmarks/episode.py camera=microscope", f"{mic['cpu_real_time_factor_median']:.1f}x", mic["cpu_real_time_factor_median"] >= 12)
-    if ep and turned:
+    ab = _json(benchmarks, "turned")
+    if ab:
+        # A/B in one process: two benchmark runs minutes apart meet different loads on a shared machine.
+        row("`gripper.angle=0.1` within 1.3x of a straight gripper", "benchmarks/turned.py (A/B interleaved)", f"{ab['ratio_median']:.2f}x slower", ab["ratio_median"] <= 1.3)
+    elif ep and turned:
         ratio = ep["cpu_real_time_factor_median"] / turned["cpu_real_time_factor_median"]
         row("`gripper.angle=0.1` within 1.3x of a straight gripper", "benchmarks/episode.py gripper.angle=0.1", f"{ratio:.2f}x slower", ratio <= 1.3)
     pr = _json(benchmarks, "process")
