@@ -297,10 +297,24 @@ def speed_targets(report: Path, benchmarks: Path) -> str | None:
     return markdown(["target (issue 25)", "measured", "", "by"], rows) if rows else None
 
 
+def against(report: Path, benchmarks: Path) -> str | None:
+    """benchmarks/against.py --json: this checkout against an earlier commit, A/B interleaved (medians)."""
+    a = _json(benchmarks, "against")
+    if a is None:
+        return None
+    m = a["median"]
+    rows = [[f"{label}, real-time factor (process CPU)", f"{m[n]['earlier']:.1f}x", f"{m[n]['this']:.1f}x", f"{m[n]['this'] / m[n]['earlier']:.2f}x"]
+            for n, label in (("default", "default episode"), ("microscope", "`camera=microscope` episode"), ("turned", "`gripper.angle=0.1` episode"))]
+    e, t = m["paper"]["earlier"], m["paper"]["this"]
+    rows.append(["the paper's own experiments (`mvsim-reproduce --only`), wall", f"{e['paper_wall_s']:.0f} s", f"{t['paper_wall_s']:.0f} s", f"{e['paper_wall_s'] / t['paper_wall_s']:.2f}x faster"])
+    rows.append(["... the CPU time of that reproduction", f"{e['cpu_s']:.0f} s", f"{t['cpu_s']:.0f} s", f"{t['cpu_s'] / e['cpu_s'] - 1:+.0%}"])
+    return markdown([f"A/B interleaved, median of {a['rounds']} rounds", f"before ({a['earlier'][:7]})", f"now ({a['this'][:7]})", "change"], rows)
+
+
 BLOCKS: dict[str, Callable[[Path, Path], str | None]] = {
     "reproduce": reproduce, "by-rate": by_rate, "gripper-saturation": gripper_saturation, "paper-tables": paper_tables, "calibration": calibration, "materials": materials,
     "convergence": convergence, "physics": physics, "episode": episode, "robustness": robustness, "robustness_effects": robustness_effects, "rankings": rankings,
-    "process": process, "env": env, "tuned_gains": tuned_gains, "speed-targets": speed_targets, "autofocus": autofocus, "moving": moving, "pick_place": pick_place, "release_vibration": release_vibration, "brownian": brownian,
+    "process": process, "env": env, "tuned_gains": tuned_gains, "speed-targets": speed_targets, "against": against, "autofocus": autofocus, "moving": moving, "pick_place": pick_place, "release_vibration": release_vibration, "brownian": brownian,
 }
 
 
