@@ -74,9 +74,11 @@ def paper(tree: Path | None) -> dict[str, float]:
         env["MVSIM_CACHE_DIR"] = str(Path(tmp) / "cache")
         reproduce = Path(sys.executable).with_name("mvsim-reproduce")
         cmd = [str(reproduce), "--only", *[e for e in EXPERIMENTS if e not in STUDIES], "--out", str(Path(tmp) / "out"), "--jobs", "2"]
-        subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=tmp)
+        done = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=tmp)
+        if done.returncode != 0:
+            raise RuntimeError(f"mvsim-reproduce exited {done.returncode}: {done.stdout[-2000:]}")
         r = json.loads((Path(tmp) / "out" / "reproduce.json").read_text())
-    return {"paper_wall_s": r["runs_wall_s"], "cpu_s": r["cpu_s"]}
+    return {"paper_wall_s": r["paper_wall_s"], "cpu_s": r["cpu_s"]}
 
 
 def main() -> None:

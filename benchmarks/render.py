@@ -14,7 +14,7 @@ from mvsim.schema import Config
 from mvsim.sim.geometry import aligned_pose, initial_scene
 from mvsim.runner.preview import cameras
 from mvsim.imaging.render import Renderer
-from mvsim.sim.scene import Scene, Shape
+from mvsim.sim.scene import Scene
 
 
 def main() -> None:
@@ -39,7 +39,7 @@ def main() -> None:
         t0 = time.perf_counter()
         for k in range(args.frames):
             # A scene that changes every frame: the outline bands are computed anew.
-            moved = Scene(tuple(Shape(s.name, s.polygon + (k + 1) * 1e-9, s.grey, s.heights) for s in scene.shapes))
+            moved = Scene(tuple(s.moved(((k + 1) * 1e-9, (k + 1) * 1e-9)) for s in scene.shapes))
             r.render(moved, cam)
         fresh = (time.perf_counter() - t0) / args.frames * 1e3
         print(f"{name:<24} {ms:6.2f} ms/frame unchanged, {fresh:6.2f} ms/frame moving")

@@ -240,41 +240,59 @@ def test_convex_signed_distance_is_the_distance_to_the_outline():
 
 
 def test_turned_boxes_take_their_exact_coverage_on_every_pixel():
-    """Seeded boxes at every angle and size: each pixel, not only the band's, is clip(0.5 - d) of its
-    signed distance d to the outline. The band found from the box's half-planes must reach past
-    where OpenCV's fill spills (up to 1.84 px outside): a band 1 px wide leaves filled pixels outside."""
+    """Seeded boxes at every angle and size, inside the image and across its edges: each pixel, not
+    only the band's, is clip(0.5 - d) of its signed distance d to the outline. The band found from
+    the box's half-planes must reach past where OpenCV's fill spills (up to 1.84 px outside): a band
+    1 px wide leaves filled pixels outside; and a box reaching beyond the image must be cut before
+    it is filled (OpenCV paints the edge column on rows the box passes wholly beyond it)."""
     from mvsim.imaging.canvas import Canvas
     from mvsim.imaging.coverage import convex_signed_distance
 
     rng = np.random.default_rng(3)
     yy, xx = np.mgrid[0:120, 0:120]
     centres = np.stack([xx.ravel(), yy.ravel()], axis=1).astype(float)
-    for _ in range(150):
+    for k in range(400):
         half = np.array([rng.uniform(1.0, 50.0), rng.uniform(1.0, 15.0)])
         c, s = np.cos(a := rng.uniform(0.0, np.pi)), np.sin(a)
-        uv = (np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * half) @ np.array([[c, s], [-s, c]]) + rng.uniform(40.0, 80.0, 2)
+        middle = rng.uniform(40.0, 80.0, 2) if k < 150 else rng.uniform(-30.0, 150.0, 2)
+        uv = (np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * half) @ np.array([[c, s], [-s, c]]) + middle
         canvas = Canvas((120, 120), float(BG), 0.0)
         canvas.draw([("box", float(FG), uv, (0.0, 0.0), None)], _camera(120))
         want = BG + np.clip(0.5 - convex_signed_distance(centres, uv), 0.0, 1.0) * (FG - BG)
-        np.testing.assert_allclose(canvas.radiance.ravel(), want, atol=1e-3)
+        np.testing.assert_allclose(canvas.radiance.ravel(), want, atol=1e-3, err_msg=f"box {k}")
 
 
 def test_a_disc_draws_as_its_polygon_does():
     """The object's band found from its disc (rows of the disc and its flats, each pixel's segment
-    from its angle about the centre) gives the very pixels of the band marked by drawing the
-    polygon's outline: seeded discs of every size, 0-3 flats, coarse and fine outlines."""
+    from its angle about the centre) is another set of pixels than the band marked by drawing the
+    polygon's outline, but every pixel's radiance comes out the same: seeded discs from 0.2 to 75 px,
+    0-3 flats (deep ones too), coarse and fine outlines, across the image's edges."""
+    from mvsim.imaging.band import disc_in_pixels
+    from mvsim.imaging.canvas import Canvas
     from mvsim.sim.scene import Disc
 
     rng = np.random.default_rng(5)
     cam = _camera(160)
-    for _ in range(60):
-        r = rng.uniform(5e-6, 75e-6)
-        cuts = tuple((np.cos(a), np.sin(a), rng.uniform(0.0, 0.3) * r) for a in rng.uniform(0.0, 2 * np.pi, rng.integers(0, 4)))
-        disc = Disc(tuple(rng.uniform(-8e-6, 8e-6, 2)), r, cuts, int(rng.choice([96, 360, 1440])), rng.uniform(0.0, 6.0))
-        r1, r2 = (Renderer(cam.resolution, BG, 0.0, 0.0, np.random.default_rng(0)) for _ in range(2))
-        fast = r1.render(Scene((Shape("object", disc.outline, FG, (0.0, 0.0), disc),)), cam)
-        marked = r2.render(Scene((Shape("object", disc.outline, FG, (0.0, 0.0)),)), cam)
-        np.testing.assert_array_equal(fast, marked)
+    for k in range(120):
+        r = 10 ** rng.uniform(np.log10(0.2e-6), np.log10(75e-6))
+        cuts = tuple((np.cos(a), np.sin(a), rng.uniform(0.0, 0.9) * r) for a in rng.uniform(0.0, 2 * np.pi, rng.integers(0, 4)))
+        centre = tuple(rng.uniform(-8e-6, 8e-6, 2)) if k < 80 else tuple(rng.uniform(-90e-6, 90e-6, 2))
+        disc = Disc(centre, r, cuts, int(rng.choice([96, 360, 1440])), rng.uniform(0.0, 6.0))
+        uv = cam.project(disc.outline)
+        fast, marked = Canvas((160, 160), float(BG), 0.0), Canvas((160, 160), float(BG), 0.0)
+        fast.draw([("object", float(FG), uv, (0.0, 0.0), disc_in_pixels(disc, cam))], cam)
+        marked.draw([("object", float(FG), uv, (0.0, 0.0), None)], cam)
+        np.testing.assert_array_equal(fast.radiance, marked.radiance, err_msg=f"disc {k}")
+
+
+def test_a_cut_without_a_direction_cuts_nothing_and_one_through_the_centre_takes_the_marked_band():
+    from mvsim.imaging.band import disc_in_pixels
+    from mvsim.sim.scene import Disc
+
+    cam = _camera(96)
+    plain = disc_in_pixels(Disc((0.0, 0.0), 20e-6, (), 96, 0.0), cam)
+    assert disc_in_pixels(Disc((0.0, 0.0), 20e-6, ((0.0, 0.0, 0.0),), 96, 0.0), cam) == plain
+    assert disc_in_pixels(Disc((0.0, 0.0), 20e-6, ((1.0, 0.0, 20e-6),), 96, 0.0), cam) is None
 
 
 def test_a_shape_and_its_disc_move_together():

@@ -37,18 +37,42 @@ class DiscPx(NamedTuple):
     chord: float  # px: the polygon's longest edge bounds how far it lies inside the disc's outline
 
 
-def disc_in_pixels(disc: Disc, camera: Camera) -> DiscPx:
-    """``disc`` (m) as ``camera`` images it: the top-view projection is a similarity, y flipped."""
+def disc_in_pixels(disc: Disc, camera: Camera) -> DiscPx | None:
+    """``disc`` (m) as ``camera`` images it: the top-view projection is a similarity, y flipped.
+    None for a cut through the centre (its polygon is no longer the disc's vertices on rays)."""
+    if any(u >= disc.radius for nx, ny, u in disc.cuts if (nx, ny) != (0.0, 0.0)):
+        return None
     s = camera.gain / camera.depth
     (cu, cv), = camera.project(np.array([disc.centre]))
     planes = []
     for nx, ny, u in disc.cuts:
         # A flat keeps m.(p - c) <= R - u for m = -n, the outward normal: (-nx, ny) in the image.
         norm = math.hypot(nx, ny)
+        if norm == 0.0:
+            continue  # no direction: disc_outline cuts nothing with it either
         mx, my = -nx / norm, ny / norm
         planes.append((mx, my, s * (disc.radius - u) / norm + mx * cu + my * cv))
     r = s * disc.radius
     return DiscPx((float(cu), float(cv)), float(r), planes, float(disc.start), int(disc.vertices), 2.0 * r * math.sin(math.pi / disc.vertices))
+
+
+def clipped(uv: np.ndarray, box: tuple[float, float, float, float]) -> np.ndarray:
+    """The polygon (vertices, px) cut to ``box`` (x0, y0, x1, y1) (Sutherland-Hodgman, one side at a time)."""
+    p = uv
+    for axis, bound, below in ((0, box[0], False), (0, box[2], True), (1, box[1], False), (1, box[3], True)):
+        if p.shape[0] == 0:
+            break
+        v = p[:, axis]
+        inside = v <= bound if below else v >= bound
+        if inside.all():
+            continue
+        q = np.roll(p, -1, axis=0)
+        crossing = inside != np.roll(inside, -1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.where(crossing, (bound - v) / (q[:, axis] - v), 0.0)
+        # Each edge gives its start if inside, then where it crosses the side.
+        p = np.stack([p, p + t[:, None] * (q - p)], axis=1)[np.stack([inside, crossing], axis=1)]
+    return p
 
 
 def polygon_planes(uv: np.ndarray) -> Planes:
@@ -72,7 +96,8 @@ def _row_spans(y: np.ndarray, disc: DiscPx | None, planes: Planes, grow: float) 
     hi = np.full(y.shape, np.inf)
     if disc is not None:
         r = disc.radius + grow
-        h2 = r * r - (y - disc.centre[1]) ** 2
+        # A disc shrunk past its centre is empty.
+        h2 = r * r - (y - disc.centre[1]) ** 2 if r > 0.0 else np.full(y.shape, -1.0)
         half = np.sqrt(np.maximum(h2, 0.0))
         lo = np.where(h2 >= 0.0, disc.centre[0] - half, np.inf)
         hi = np.where(h2 >= 0.0, disc.centre[0] + half, -np.inf)

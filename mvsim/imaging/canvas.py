@@ -18,7 +18,7 @@ import math
 import cv2
 import numpy as np
 
-from mvsim.imaging.band import SHIFT, DiscPx, band_pixels, disc_segments, marked_band, polygon_planes
+from mvsim.imaging.band import SHIFT, DiscPx, band_pixels, clipped, disc_segments, marked_band, polygon_planes
 from mvsim.imaging.camera import Camera
 from mvsim.imaging.coverage import STAR_SPAN_PX, band_signed_distance, blend, convex_signed_distance, interval_cover, is_pixel_aligned_box, is_small_convex, is_smooth, smooth_signed_distance
 
@@ -28,7 +28,8 @@ REUSE_TOLERANCE_PX = 1e-3
 _SCALE = float(1 << SHIFT)
 # px: the band holds every pixel this near the outline, outside and inside. Its partly covered pixels
 # are within 0.5; beyond, OpenCV's fill decides, which fills pixels up to 1.84 px outside a polygon
-# with 8 fractional bits (measured on 2000 turned boxes) and misses none more than 0.7 px inside.
+# within the image with 8 fractional bits (measured on 2000 turned boxes) and misses none more than
+# 0.7 px inside (a polygon reaching beyond the image is cut first: see _draw).
 BAND_OUTSIDE_PX = 2.0
 BAND_INSIDE_PX = 1.0
 SMALL_BOX_PX = 8000  # px: a pixel-aligned box up to this size is blended in one pass, a larger one filled in its core
@@ -268,7 +269,10 @@ class Canvas:
             _, _, pts, bx, by, cover = cached
             self._fill(img, pts, bx, by, cover, grey, covered)
             return (x0, y0, x1, y1)
-        pts = np.rint(uv * _SCALE).astype(np.int32)
+        # OpenCV's fill paints an edge column on rows where a polygon lies wholly beyond the image: the
+        # polygon it fills is cut 2 px beyond the outermost pixel centres (what it then spills lies in the band).
+        fill = uv if _within(uv, w, h) else clipped(uv, (-2.0, -2.0, w + 1.0, h + 1.0))
+        pts = np.rint(fill * _SCALE).astype(np.int32)
         convex = is_small_convex(uv)
         if convex or disc is not None:
             # The band from the outline's half-planes (and disc), row by row (a disc's polygon lies
@@ -296,15 +300,23 @@ class Canvas:
     def _fill(self, img: np.ndarray, pts: np.ndarray, bx: np.ndarray, by: np.ndarray, cover: np.ndarray, grey: float, covered: np.ndarray | None) -> None:
         """Fill a polygon's interior and blend its edge band (pixels ``bx``, ``by`` covered ``cover``)."""
         under = img[by, bx]
-        cv2.fillPoly(img, [pts], grey, cv2.LINE_8, SHIFT)
+        inside = pts.shape[0] >= 3  # a polygon cut to the image may keep no interior, only band pixels at the edge
+        if inside:
+            cv2.fillPoly(img, [pts], grey, cv2.LINE_8, SHIFT)
         g = np.float32(grey)
         if covered is None:
             img[by, bx] = under + cover * (g - under)
             return
         prev = covered[by, bx]
         img[by, bx] = blend(under, cover, g, prev, self.grey)
-        cv2.fillPoly(covered, [pts], 1.0, cv2.LINE_8, SHIFT)
+        if inside:
+            cv2.fillPoly(covered, [pts], 1.0, cv2.LINE_8, SHIFT)
         covered[by, bx] = np.minimum(prev + cover, 1.0)
+
+
+def _within(uv: np.ndarray, w: int, h: int) -> bool:
+    """Whether a polygon (vertices, px) lies within 2 px of the image's outermost pixel centres."""
+    return bool(uv[:, 0].min() >= -2.0 and uv[:, 1].min() >= -2.0 and uv[:, 0].max() <= w + 1.0 and uv[:, 1].max() <= h + 1.0)
 
 
 def _extent(uv: np.ndarray, w: int, h: int) -> PixelBox | None:

@@ -19,6 +19,7 @@ workers; so does killing this process (the sweep watches it).
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import signal
@@ -26,6 +27,7 @@ import subprocess
 import sys
 import time
 from dataclasses import dataclass
+from typing import Callable
 from pathlib import Path
 
 from omegaconf import OmegaConf
@@ -79,20 +81,24 @@ def tuning_steps(sweep_dir: Path, fresh: bool) -> list["Step"]:
     each; --fresh starts them again). One core each: a study's trials then run one after another, so
     Optuna's sampler sees them in the same order every time, and two studies side by side cost less
     than one on two cores (a study of 7 short runs: 8.3 s against 9.7 s, measured here)."""
-    import shutil
-
     tune = Path(sys.executable).with_name("mvsim-tune")
-    sweep_dir.mkdir(parents=True, exist_ok=True)
-    # What a sweep leaves for the report's plan check (mvsim.data.runs): this step has started; its runs are the studies' trials.
-    write_json_atomic(sweep_dir / "manifest.json", {"sweep_dir": str(sweep_dir), "studies": list(tuning_studies()), "jobs": None})
     steps = []
     for name, scenario in tuning_studies().items():
         out = sweep_dir / name
-        if fresh and out.exists():
-            shutil.rmtree(out)
         cmd = [str(tune), "--trials", str(TUNING_TRIALS), "--jobs", "1", "--out", str(out), "--study", name, *scenario]
-        steps.append(Step(f"tuned_gains/{name}", cmd, 1, sweep_dir.parent / f"tuned_gains_{name}.log", out))
+        steps.append(Step(f"tuned_gains/{name}", cmd, 1, sweep_dir.parent / f"tuned_gains_{name}.log", out, functools.partial(_begin_study, sweep_dir, out, fresh)))
     return steps
+
+
+def _begin_study(sweep_dir: Path, out: Path, fresh: bool) -> None:
+    """As a tuning study starts: tuned_gains' manifest (what a sweep leaves for the report's plan check,
+    mvsim.data.runs: this step has started; its runs are the studies' trials), the study's old runs gone with --fresh."""
+    import shutil
+
+    sweep_dir.mkdir(parents=True, exist_ok=True)
+    write_json_atomic(sweep_dir / "manifest.json", {"sweep_dir": str(sweep_dir), "studies": list(tuning_studies()), "jobs": None})
+    if fresh and out.exists():
+        shutil.rmtree(out)
 
 
 class _Progress:
@@ -141,6 +147,7 @@ class Step:
     cores: int
     log: Path
     out: Path  # where its runs are (:func:`finished` counts them)
+    begin: Callable[[], None] | None = None  # what to do as it starts
 
 
 def experiment_step(name: str, runs: int, runs_dir: Path, jobs: int, fresh: bool) -> Step:
@@ -153,6 +160,8 @@ def experiment_step(name: str, runs: int, runs_dir: Path, jobs: int, fresh: bool
 
 
 def _start(step: Step) -> subprocess.Popen:
+    if step.begin is not None:
+        step.begin()
     step.log.parent.mkdir(parents=True, exist_ok=True)
     with step.log.open("w") as log:
         return subprocess.Popen(step.cmd, stdout=log, stderr=subprocess.STDOUT, env={**os.environ, "MVSIM_PARENT_PID": str(os.getpid())})
@@ -194,20 +203,22 @@ def run_steps(steps: list[Step], jobs: int, progress: "_Progress") -> tuple[dict
             if running:
                 time.sleep(POLL)
     except interrupt.Interrupted:
-        for proc, _ in running.values():
-            _stop(proc)
+        _stop([proc for proc, _ in running.values()])
         raise
     return codes, spans
 
 
-def _stop(proc: subprocess.Popen) -> None:
-    """SIGTERM the sweep (it stops its workers), then SIGKILL it if it has not gone in STOP_WAIT s."""
-    proc.send_signal(signal.SIGTERM)
-    try:
-        proc.wait(STOP_WAIT)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        proc.wait()
+def _stop(procs: list[subprocess.Popen]) -> None:
+    """SIGTERM the steps (each stops its workers), then SIGKILL those not gone in STOP_WAIT s."""
+    for proc in procs:
+        proc.send_signal(signal.SIGTERM)
+    deadline = time.perf_counter() + STOP_WAIT
+    for proc in procs:
+        try:
+            proc.wait(max(deadline - time.perf_counter(), 0.0))
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
 
 
 def _read_plan(runs_dir: Path) -> list[dict] | None:

@@ -14,8 +14,8 @@ Before the first job starts, the sweeper checks that the jobs compose. Hydra's
 checks every job, which costs one composition each (about as much as a short
 run's episode here); :func:`covering_jobs` is a subset that still composes every
 override value and every combination of config-group choices once. A job that
-fails only by a combination of plain values fails when it runs, in its own
-status, as any job that fails does.
+fails to compose only by a combination of plain values is not caught up front:
+it fails when the launcher composes it.
 
 :func:`design_points` is the selection itself, a pure function of the swept
 values; ``mvsim-reproduce`` counts the runs with it and the report states the
