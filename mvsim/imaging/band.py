@@ -34,7 +34,7 @@ class DiscPx(NamedTuple):
     planes: Planes
     start: float
     vertices: int
-    chord: float  # px: the polygon's longest edge bounds how far it lies inside the disc's outline
+    chord: float  # px: a chord of one vertex step, as far as the polygon lies inside the outline (a corner it cuts)
 
 
 def disc_in_pixels(disc: Disc, camera: Camera) -> DiscPx | None:
