@@ -32,6 +32,8 @@ class _Context:
         self.object_length: float | None = None
         self.length_measurements = 0
         self.force_controller = None
+        # The env starts at jaw positioning: no tracked object's velocity for the stage to keep.
+        self.follow: tuple[float, float] | None = None
 
 
 class PaperPolicy:
