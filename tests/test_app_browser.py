@@ -542,6 +542,8 @@ def test_a_rejected_sweep_says_why_on_the_page(page, app):
 
 
 def test_playing_and_one_frame_are_two_modes_and_play_resumes(page, app, recorded):
+    from playwright.sync_api import expect
+
     page.goto(app.url + "/")
     page.locator(_id("tab-playback")).click()
     page.locator(_id("playback-dir")).fill(str(recorded.path))
@@ -553,8 +555,10 @@ def test_playing_and_one_frame_are_two_modes_and_play_resumes(page, app, recorde
     page.wait_for_function("sel => document.querySelector(sel)?.innerText.startsWith('frame 3 ')", arg=_id("playback-caption"))
     assert page.locator(_id("playback-frame")).is_disabled() and page.locator(_id("playback-show")).is_disabled()
     page.locator(_id("playback-play")).click()  # pause
+    # The page hears of the pause from the server: under load the field is enabled a moment later.
+    expect(page.locator(_id("playback-frame"))).to_be_enabled(timeout=60_000)
     paused = int(page.locator(_id("playback-frame")).input_value())
-    assert paused >= 3 and page.locator(_id("playback-frame")).is_enabled()
+    assert paused >= 3
     page.locator(_id("playback-play")).click()  # play on: from where it was, not from frame 0
     page.wait_for_function("([sel, n]) => { const m = document.querySelector(sel)?.innerText.match(/^frame (\\d+) /); return m && +m[1] > n; }",
                            arg=[_id("playback-caption"), paused])

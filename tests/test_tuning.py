@@ -99,12 +99,23 @@ def test_the_best_gains_reproduce_from_the_overrides_and_the_preset_file(tmp_pat
         assert m == best
 
 
+def _trials_once_created(out: Path) -> list:
+    """:func:`trials`, or none while the tuner is still creating the database: a reader that opens it
+    then sets up the same tables and the two collide (sqlite: UNIQUE constraint on alembic_version)."""
+    import sqlalchemy.exc
+
+    try:
+        return trials(out)
+    except sqlalchemy.exc.SQLAlchemyError:
+        return []
+
+
 def test_ctrl_c_leaves_the_study_consistent_and_a_rerun_resumes(tmp_path):
     out = tmp_path / "study"
     proc = subprocess.Popen([str(TUNE), "--out", str(out), "--trials", "40", *SCENARIO], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 300
     while time.monotonic() < deadline:
-        if (out / "study.db").exists() and any(t.state == optuna.trial.TrialState.COMPLETE for t in trials(out)):
+        if (out / "study.db").exists() and any(t.state == optuna.trial.TrialState.COMPLETE for t in _trials_once_created(out)):
             break
         time.sleep(0.5)
     time.sleep(0.5)  # into the next trial
