@@ -55,12 +55,10 @@ class NoiseBank:
         """A random slice of ``n`` values for one frame's noise: (offset, sign)."""
         return int(rng.integers(0, self.size - n + 1)), 1 if rng.random() < 0.5 else -1
 
-    def scale_into(self, draw: Draw, scale: np.ndarray) -> np.ndarray:
-        """``scale`` (float32) multiplied in place by the noise of ``draw``: the same values as :meth:`field`."""
-        offset, sign = draw
-        if sign < 0:
-            np.negative(scale, out=scale)
-        return np.multiply(scale, self.values[offset : offset + scale.size].reshape(scale.shape), out=scale)
+    def values_of(self, draw: Draw, shape: tuple[int, int]) -> np.ndarray:
+        """The bank's values of ``draw`` as an (h, w) view, before its sign."""
+        offset, _ = draw
+        return self.values[offset : offset + shape[0] * shape[1]].reshape(shape)
 
     def field(self, draw: Draw, shape: tuple[int, int], scale: Any) -> np.ndarray:
         """The noise (h, w) of ``draw`` times ``scale`` (a number or an array of that shape), float32."""
@@ -167,47 +165,45 @@ class Exposure:
 
     def _electrons(self, radiance: np.ndarray, draw: Draw) -> np.ndarray:
         """A photon sensor's electrons with their shot and read noise, float32 (a new array)."""
+        return self._electrons_of(radiance, self._light, self.bank.values_of(draw, radiance.shape), draw[1])
+
+    def _mean_and_spread(self, img: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The mean electrons of a radiance (times its light) and their noise's standard deviation, e-."""
         s = self.sensor
-        img = radiance if self._light is None else radiance * self._light
-        # Full-frame arithmetic in place (out=): each temporary frame costs as much as the operation.
         electrons = np.multiply(img, np.float32(s.exposure * s.full_well / 255.0))
         # Shot noise (Poisson, variance = mean) in its Gaussian limit, exact to < 1 % above ~100 e-
         # (the darkest part here holds several hundred), plus read noise: one draw of the summed variance.
-        noise = np.add(electrons, np.float32(s.read_noise**2))
-        np.sqrt(noise, out=noise)
-        electrons += self.bank.scale_into(draw, noise)
+        spread = np.add(electrons, np.float32(s.read_noise**2))
+        np.sqrt(spread, out=spread)
+        return electrons, spread
+
+    def _electrons_of(self, part: np.ndarray, light: np.ndarray | None, bank: np.ndarray, sign: int) -> np.ndarray:
+        """The electrons of a radiance (a frame or a box of it) lit by ``light``, its noise the bank
+        values ``bank`` times ``sign``; in place where it can (each temporary costs as much as an operation)."""
+        electrons, noise = self._mean_and_spread(part if light is None else part * light)
+        if sign < 0:
+            np.negative(noise, out=noise)
+        electrons += np.multiply(noise, bank, out=noise)
         return electrons
 
     def _electrons_over(self, background: float, radiance: np.ndarray, draw: Draw, boxes) -> np.ndarray:
         """:meth:`_electrons` of a radiance that is ``background`` outside ``boxes``: the background's
         electrons and noise scale from maps kept per background level, the boxes computed."""
         if self._maps is None or self._maps[0] != background:
-            e0 = np.multiply(np.full(radiance.shape, background, np.float32) if self._light is None else np.float32(background) * self._light, np.float32(self.sensor.exposure * self.sensor.full_well / 255.0))
-            sd = np.sqrt(np.add(e0, np.float32(self.sensor.read_noise**2)))
-            self._maps = (background, e0, sd, np.negative(sd))
-        _, e0, sd, negative = self._maps
-        offset, sign = draw
-        bank = self.bank.values[offset : offset + radiance.size].reshape(radiance.shape)
+            lit = np.full(radiance.shape, background, np.float32) if self._light is None else np.float32(background) * self._light
+            e0, spread = self._mean_and_spread(lit)
+            self._maps = (background, e0, spread, np.negative(spread))
+        _, e0, spread, negative = self._maps
+        sign = draw[1]
+        bank = self.bank.values_of(draw, radiance.shape)
         # Into a frame kept for it: a fresh 4 MB array costs its page faults, more than the multiply.
         if self._work is None or self._work.shape != radiance.shape:
             self._work = np.empty(radiance.shape, np.float32)
-        electrons = np.multiply(sd if sign > 0 else negative, bank, out=self._work)
+        electrons = np.multiply(spread if sign > 0 else negative, bank, out=self._work)
         electrons += e0
         for x0, y0, x1, y1 in boxes:
             light = None if self._light is None else self._light[y0:y1, x0:x1]
-            electrons[y0:y1, x0:x1] = self._box_electrons(radiance[y0:y1, x0:x1], light, bank[y0:y1, x0:x1], sign)
-        return electrons
-
-    def _box_electrons(self, part: np.ndarray, light: np.ndarray | None, bank: np.ndarray, sign: int) -> np.ndarray:
-        """:meth:`_electrons` of one box, its light and its slice of the noise bank, op for op."""
-        s = self.sensor
-        img = part if light is None else part * light
-        electrons = np.multiply(img, np.float32(s.exposure * s.full_well / 255.0))
-        noise = np.add(electrons, np.float32(s.read_noise**2))
-        np.sqrt(noise, out=noise)
-        if sign < 0:
-            np.negative(noise, out=noise)
-        electrons += np.multiply(noise, bank, out=noise)
+            electrons[y0:y1, x0:x1] = self._electrons_of(radiance[y0:y1, x0:x1], light, bank[y0:y1, x0:x1], sign)
         return electrons
 
     def to_json(self) -> dict[str, Any]:

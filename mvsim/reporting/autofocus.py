@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import pandas as pd
 
-from mvsim.reporting.catalog import Run
+from mvsim.reporting.catalog import Run, study_runs, study_table
 
 LABEL = "autofocus"
 
@@ -14,9 +14,7 @@ LABEL = "autofocus"
 def autofocus_table(runs: list[Run]) -> pd.DataFrame:
     """One row per run of the study: the search, where it started and ended, and what it took."""
     rows = []
-    for r in runs:
-        if r.params.get("label") != LABEL or r.metrics is None or r.problem is not None:
-            continue
+    for r in study_runs(runs, LABEL, readable=True):
         f, m = r.flat, r.metrics.get("autofocus") or {}
         rows.append({
             "method": f.get("camera.autofocus.method"),
@@ -29,6 +27,4 @@ def autofocus_table(runs: list[Run]) -> pd.DataFrame:
             "completed": r.status == "completed",
             "run": str(r.path),
         })
-    if not rows:
-        return pd.DataFrame()
-    return pd.DataFrame(rows).sort_values(["method", "measure", "start offset [um]"]).reset_index(drop=True)
+    return study_table(rows, ["method", "measure", "start offset [um]"])

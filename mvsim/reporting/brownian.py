@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pandas as pd
 
-from mvsim.reporting.catalog import Run
+from mvsim.reporting.catalog import Run, study_runs, study_table
 
 LABEL = "brownian"
 
@@ -13,9 +13,7 @@ LABEL = "brownian"
 def brownian_table(runs: list[Run]) -> pd.DataFrame:
     """One row per run: the size, the model's and the recorded diffusion, and the grasp."""
     rows = []
-    for r in runs:
-        if r.params.get("label") != LABEL or r.metrics is None:
-            continue
+    for r in study_runs(runs, LABEL):
         f, b, t = r.flat, r.metrics.get("brownian") or {}, r.metrics.get("tracking") or {}
         fc = r.metrics.get("force_control") or {}
         steps = b.get("steps")
@@ -33,6 +31,4 @@ def brownian_table(runs: list[Run]) -> pd.DataFrame:
             "force SSE [%]": fc.get("steady_state_error_pct"),
             "run": str(r.path),
         })
-    if not rows:
-        return pd.DataFrame()
-    return pd.DataFrame(rows).sort_values(["predictor", "diameter [um]"]).reset_index(drop=True)
+    return study_table(rows, ["predictor", "diameter [um]"])

@@ -125,6 +125,18 @@ def paper_scenario(run: Run, varies: tuple[str, ...] = ()) -> bool:
     return all(any(_under(k, a) for a in allowed) for k in differences(run))
 
 
+def study_runs(runs: list[Run], label: str, readable: bool = False) -> list[Run]:
+    """The runs of one study (``label``) that wrote metrics; ``readable``: and were read without a problem."""
+    return [r for r in runs if r.params.get("label") == label and r.metrics is not None and not (readable and r.problem is not None)]
+
+
+def study_table(rows: list[dict], by, key=None) -> pd.DataFrame:
+    """A study's rows sorted by ``by`` (``key`` as pandas' sort takes it); an empty table without rows."""
+    if not rows:
+        return pd.DataFrame()
+    return pd.DataFrame(rows).sort_values(by, key=key).reset_index(drop=True)
+
+
 def natural_key(text: str) -> list:
     """Sort key that puts run 2 before run 10."""
     import re

@@ -12,7 +12,7 @@ import json
 
 import pandas as pd
 
-from mvsim.reporting.catalog import Run
+from mvsim.reporting.catalog import Run, study_runs, study_table
 
 LABEL = "materials"
 
@@ -26,9 +26,7 @@ def material(run: Run) -> str:
 def materials_table(runs: list[Run]) -> pd.DataFrame:
     """One row per material and sample rate of the materials study."""
     rows = []
-    for r in runs:
-        if r.params.get("label") != LABEL or r.metrics is None or r.problem is not None:
-            continue
+    for r in study_runs(runs, LABEL, readable=True):
         f, m = r.flat, r.metrics
         k, arm = float(f["object.stiffness"]), float(f["object.viscoelastic.stiffness"])
         cal_path = r.path / "calibration.json"
@@ -52,17 +50,15 @@ def materials_table(runs: list[Run]) -> pd.DataFrame:
             "stuck to tip": rel.get("stuck_to_tip"),
             "run": str(r.path),
         })
-    if not rows:
-        return pd.DataFrame()
     order = {"paper": 0, "hydrogel": 1, "cell": 2}
-    return pd.DataFrame(rows).sort_values(["material", "sample_hz"], key=lambda s: s.map(order).fillna(9) if s.name == "material" else s).reset_index(drop=True)
+    return study_table(rows, ["material", "sample_hz"], key=lambda s: s.map(order).fillna(9) if s.name == "material" else s)
 
 
 def series_runs(runs: list[Run], hz: int = 30) -> dict[str, Run]:
     """The study's run of each material at ``hz``: the source of the force responses."""
     out = {}
-    for r in runs:
-        if r.params.get("label") == LABEL and r.metrics is not None and r.problem is None and int(r.params["sample_hz"]) == hz:
+    for r in study_runs(runs, LABEL, readable=True):
+        if int(r.params["sample_hz"]) == hz:
             out.setdefault(material(r), r)
     return dict(sorted(out.items(), key=lambda kv: {"paper": 0, "hydrogel": 1, "cell": 2}.get(kv[0], 9)))
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pandas as pd
 
-from mvsim.reporting.catalog import Run
+from mvsim.reporting.catalog import Run, study_runs, study_table
 
 LABEL = "moving"
 
@@ -13,9 +13,7 @@ LABEL = "moving"
 def moving_table(runs: list[Run]) -> pd.DataFrame:
     """One row per run of the study: the flow's speed, how the stage aimed, and the grasp."""
     rows = []
-    for r in runs:
-        if r.params.get("label") != LABEL or r.metrics is None:
-            continue  # a failed run stays in: not grasping is the result
+    for r in study_runs(runs, LABEL):  # a failed run stays in: not grasping is the result
         f, m = r.flat, r.metrics.get("tracking") or {}
         rows.append({
             "speed [um/s]": float(f.get("object.motion.max_velocity", 0.0)) * 1e6,
@@ -30,6 +28,4 @@ def moving_table(runs: list[Run]) -> pd.DataFrame:
             "failed": r.metrics.get("failure") or "",
             "run": str(r.path),
         })
-    if not rows:
-        return pd.DataFrame()
-    return pd.DataFrame(rows).sort_values(["predictor", "camera tracking", "speed [um/s]"]).reset_index(drop=True)
+    return study_table(rows, ["predictor", "camera tracking", "speed [um/s]"])

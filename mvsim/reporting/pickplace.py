@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import pandas as pd
 
-from mvsim.reporting.catalog import Run
+from mvsim.reporting.catalog import Run, study_runs, study_table
 
 LABEL = "pick_place"
 VIBRATION_LABEL = "release_vibration"
@@ -15,9 +15,7 @@ VIBRATION_LABEL = "release_vibration"
 def pick_place_table(runs: list[Run]) -> pd.DataFrame:
     """One row per run of the study: the rate, where the transport left the object, where it came to rest."""
     rows = []
-    for r in runs:
-        if r.params.get("label") != LABEL or r.metrics is None:
-            continue
+    for r in study_runs(runs, LABEL):
         m = r.metrics.get("pick_place") or {}
         rows.append({
             "sample_hz": int(r.params.get("sample_hz", r.flat.get("sample_hz", 0))),
@@ -33,9 +31,7 @@ def pick_place_table(runs: list[Run]) -> pd.DataFrame:
             "completed": r.status == "completed",
             "run": str(r.path),
         })
-    if not rows:
-        return pd.DataFrame()
-    return pd.DataFrame(rows).sort_values(["release", "sample_hz"]).reset_index(drop=True)
+    return study_table(rows, ["release", "sample_hz"])
 
 
 def _release(r: Run) -> str:
@@ -49,8 +45,8 @@ def vibration_table(runs: list[Run]) -> pd.DataFrame:
     from mvsim.sim.softobject import mass, pull_off_force, release_frequency
 
     rows = []
-    for r in runs:
-        if r.params.get("label") != VIBRATION_LABEL or r.metrics is None or r.info.config is None:
+    for r in study_runs(runs, VIBRATION_LABEL):
+        if r.info.config is None:
             continue
         cfg = r.info.cfg
         nominal = pull_off_force(cfg.object) * cfg.medium.adhesion_factor
@@ -68,6 +64,4 @@ def vibration_table(runs: list[Run]) -> pd.DataFrame:
             "completed": r.status == "completed",
             "run": str(r.path),
         })
-    if not rows:
-        return pd.DataFrame()
-    return pd.DataFrame(rows).sort_values("frequency [kHz]").reset_index(drop=True)
+    return study_table(rows, "frequency [kHz]")
