@@ -204,6 +204,23 @@ def test_an_invalid_value_shows_the_command_lines_message_at_its_field(page, app
     _field_message(page, "camera.zoom.focal_length").get_by_text(message, exact=True).wait_for(state="detached")
 
 
+def test_the_fields_hold_the_configs_values_from_the_first_paint(browser, app):
+    """CI, stop 33: a field drawn empty and filled by the first validation could overwrite what the
+    user typed meanwhile (the run then read ``vbfm.calibration=null``). Fields are drawn with their values."""
+    c = mvsim.configure([])
+    pg = browser.new_page(viewport={"width": 1600, "height": 1100})
+    try:
+        # No socket: the page shows what its HTML brought, and no validation can answer.
+        pg.route("**/_nicegui_ws/**", lambda route: route.abort())
+        pg.goto(app.url + "/", wait_until="domcontentloaded")
+        pg.locator(_id("field-vbfm.calibration")).wait_for()
+        assert pg.locator(_id("field-vbfm.calibration")).input_value() == c.vbfm.calibration
+        pg.locator(_id("tab-force")).click()
+        assert pg.locator(_id("field-hold.duration")).input_value() == f"{c.hold.duration:g}"
+    finally:
+        pg.close()
+
+
 def test_two_tabs_keep_their_own_parameters(browser, app):
     zoomed = mvsim.generate_images(["camera.zoom.focal_length=0.03"]).table
     stiffer = mvsim.generate_images(["object.stiffness=5"]).table

@@ -66,10 +66,13 @@ class FormView:
 
     A field keeps what the user typed; a slider beside it moves with it. The
     page calls :meth:`show` with the texts and the errors of the latest config.
+    A field is drawn with ``texts()``'s text (the page's config as it starts): the first
+    validation then has nothing to write into a field the user may already be typing in.
     """
 
-    def __init__(self, form: Form, on_change: Callable[[], None]):
-        self.form, self.on_change = form, on_change
+    def __init__(self, form: Form, on_change: Callable[[], None], texts: Callable[[], dict[str, str]]):
+        self.form, self.on_change, self.texts = form, on_change, texts
+        self._initial: dict[str, str] | None = None
         self.inputs: dict[str, ui.input] = {}
         self.sliders: dict[str, ui.slider] = {}
         self.selects: dict[str, ui.select] = {}
@@ -84,17 +87,23 @@ class FormView:
 
     def field(self, p: Param) -> None:
         label = f"{p.label} [{p.unit}]" if p.unit else p.label
+        if self._initial is None:
+            self._initial = self.texts()
+        text = self._initial[p.id]
         with ui.row().classes("w-full items-start no-wrap gap-2"):
             if p.kind == "choice":
-                inp = ui.select(list(p.options), label=label, new_value_mode="add-unique", on_change=lambda e, p=p: self._edit(p, str(e.value)))
+                options = list(p.options) + ([text] if text and text not in p.options else [])
+                inp = ui.select(options, label=label, value=text or None, new_value_mode="add-unique", on_change=lambda e, p=p: self._edit(p, str(e.value)))
             elif p.kind == "switch":
-                inp = ui.select(["true", "false"], label=label, on_change=lambda e, p=p: self._edit(p, str(e.value)))
+                inp = ui.select(["true", "false"], label=label, value=text or None, on_change=lambda e, p=p: self._edit(p, str(e.value)))
             else:
-                inp = ui.input(label, on_change=lambda e, p=p: self._edit(p, e.value)).props("dense")
+                inp = ui.input(label, value=text, on_change=lambda e, p=p: self._edit(p, e.value)).props("dense")
             testid(inp.classes("w-44" if p.slider else "w-64"), f"field-{p.id}")
             self.inputs[p.id] = inp
             if p.slider:
-                s = ui.slider(min=p.lo, max=p.hi, step=p.step, on_change=lambda e, p=p: self._slide(p, e.value)).classes("grow pt-3")
+                x = _number(text)
+                start = x if x is not None and p.lo <= x <= p.hi else None
+                s = ui.slider(min=p.lo, max=p.hi, step=p.step, value=start, on_change=lambda e, p=p: self._slide(p, e.value)).classes("grow pt-3")
                 s.props("dense")
                 self.sliders[p.id] = s
 
@@ -162,7 +171,7 @@ class LiveForm:
 
     def __init__(self, form: Form, work: Callable, done: Callable, config):
         self.form, self.work, self.done, self.config = form, work, done, config
-        self.view = FormView(form, self.changed)
+        self.view = FormView(form, self.changed, lambda: form.texts(self.config))
         self.error = None
         self.general = None  # a label for errors on keys without a field
         self._busy = self._dirty = False
