@@ -55,6 +55,8 @@ def _start_app(root: Path):
             return proc, url, port, log
         except OSError:
             if proc.poll() is not None or time.monotonic() > deadline:
+                proc.kill()  # an app that never answered is not left serving after the tests
+                proc.wait(10)
                 pytest.fail(f"mvsim-app did not start: {(root / 'app.log').read_text()}")
             time.sleep(0.3)
 

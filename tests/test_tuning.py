@@ -1,5 +1,6 @@
 """mvsim-tune: a study that resumes, two workers on one SQLite file, Ctrl-C, the cost and its penalties, the preset it writes."""
 
+import contextlib
 import json
 import signal
 import subprocess
@@ -108,6 +109,28 @@ def _trials_once_created(out: Path) -> list:
         return trials(out)
     except sqlalchemy.exc.SQLAlchemyError:
         return []
+
+
+def test_the_study_file_appears_with_its_tables(tmp_path):
+    """CI: the Ctrl-C test's reader opened study.db while the tuner created its tables, wrote them too,
+    and the tuner died (UNIQUE constraint on alembic_version). A reader now never sees the file without them."""
+    import sqlite3
+
+    out = tmp_path / "study"
+    db = out / "study.db"
+    proc = subprocess.Popen([str(TUNE), "--out", str(out), "--trials", "1", *SCENARIO], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not db.exists() and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.001)
+        assert db.exists(), "the tuner made no study.db"
+        # Read-only: this reader writes nothing, so it cannot disturb what it looks at.
+        with contextlib.closing(sqlite3.connect(f"file:{db}?mode=ro", uri=True)) as con:
+            tables = {r[0] for r in con.execute("select name from sqlite_master where type='table'")}
+        assert {"alembic_version", "version_info", "studies", "trials"} <= tables
+    finally:
+        _, err = proc.communicate(timeout=600)
+    assert proc.returncode == 0, err
 
 
 def test_ctrl_c_leaves_the_study_consistent_and_a_rerun_resumes(tmp_path):

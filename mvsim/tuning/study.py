@@ -75,9 +75,32 @@ def sampler(plan: Plan, seed: int) -> optuna.samplers.TPESampler:
     return optuna.samplers.TPESampler(seed=seed)
 
 
+def _initialise(plan: Plan) -> None:
+    """Make the default SQLite file appear with Optuna's tables already in it.
+
+    Opening a database creates its tables: a reader that opened the file while the tuner was
+    creating them (the dashboard, a script watching the trials) wrote them too, and the second
+    to write the schema's version failed the tuner (UNIQUE constraint on alembic_version).
+    The tables are created in ``study.db.part``, which is then renamed.
+    """
+    db = plan.directory / "study.db"
+    if plan.storage != default_storage(plan.directory) or db.exists():
+        return
+    with _locked(plan.directory / ".open.lock"):
+        if db.exists():
+            return  # another tuner of this directory made it meanwhile
+        part = db.with_name("study.db.part")
+        part.unlink(missing_ok=True)  # left by a tuner stopped while it made it
+        storage = optuna.storages.RDBStorage(f"sqlite:///{part.resolve()}")
+        storage.remove_session()
+        storage.engine.dispose()
+        os.replace(part, db)
+
+
 def open_study(plan: Plan) -> optuna.Study:
     """Create or load the study; fail the trials a killed process left running."""
     plan.directory.mkdir(parents=True, exist_ok=True)
+    _initialise(plan)
     study = optuna.create_study(study_name=plan.name, storage=plan.storage, direction="minimize", load_if_exists=True,
                                 sampler=sampler(plan, plan.seed))
     if not study.trials and plan.start:
