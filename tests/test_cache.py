@@ -3,6 +3,7 @@
 import dataclasses
 import json
 import os
+import pickle
 import subprocess
 
 import pytest
@@ -65,9 +66,13 @@ def test_concurrent_runs_share_one_entry(cache_on, tmp_path):
         _, err = p.communicate(timeout=600)
         assert p.returncode == 0, err
     entries = sorted(cache_on.iterdir())
-    assert [e.name.split("-")[0] for e in entries] == ["calibration", "resolution"]
+    # The two results, and what the processes composed from (mvsim.runner.composition_store).
+    assert [e.name.split("-")[0] for e in entries] == ["calibration", "composition", "resolution", "schema"]
     for e in entries:
-        assert json.loads(e.read_text())["value"]  # whole entries, no temporary files left
+        if e.suffix == ".json":
+            assert json.loads(e.read_text())["value"]  # whole entries, no temporary files left
+        else:
+            assert pickle.loads(e.read_bytes())
     a, b = (json.loads((tmp_path / str(i) / "metrics.json").read_text()) for i in range(2))
     assert a == b
 

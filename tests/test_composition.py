@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import os
+import pickle
+import subprocess
+
 import pytest
 from hydra._internal.config_loader_impl import ConfigLoaderImpl
 from hydra._internal.utils import create_config_search_path
@@ -9,7 +13,8 @@ from hydra.types import RunMode
 from omegaconf import OmegaConf
 
 import mvsim.runner.cli  # noqa: F401  (registers the schema)
-from mvsim.runner import composition
+from conftest import MVSIM
+from mvsim.runner import composition, composition_store
 
 # One after another, so that later ones meet what earlier ones left in the caches: the same
 # groups with other values, other groups, additions and deletions, an experiment, hydra's own.
@@ -101,3 +106,98 @@ def test_the_runs_config_yaml_is_omegaconfs(overrides):
     with initialize_config_module(config_module="mvsim.conf", version_base="1.3"):
         cfg = build_config(compose(config_name="config", overrides=overrides))
     assert config_yaml(cfg) == OmegaConf.to_yaml(OmegaConf.structured(cfg))
+
+
+# -- kept on disk between processes (mvsim.runner.composition_store) ------------------------------
+@pytest.fixture
+def stored(tmp_path, monkeypatch):
+    """The cache on, in a folder of this test's own (the suite runs with it off)."""
+    monkeypatch.delenv("MVSIM_NO_CACHE", raising=False)
+    monkeypatch.setenv("MVSIM_CACHE_DIR", str(tmp_path / "cache"))
+    return tmp_path / "cache"
+
+
+def test_a_stored_composition_composes_what_hydra_composes(stored):
+    hydra_loader, first = _loaders(generation=("test", 10))
+    expected = [_tree(hydra_loader, o) for o in SEQUENCE]
+    assert [_tree(first, o) for o in SEQUENCE] == expected
+    assert len(list(stored.glob("composition-*.pickle"))) == 1
+    # As the next process would: nothing of the first loader's in memory, everything on disk.
+    _, second = _loaders(generation=("test", 11))
+    assert [_tree(second, o) for o in SEQUENCE] == expected
+
+
+def test_the_next_process_composes_from_the_stored_tree(stored):
+    _, first = _loaders(generation=("test", 12))
+    _tree(first, ["seed=3"])
+    (entry,) = stored.glob("composition-*.pickle")
+    snapshot = pickle.loads(entry.read_bytes())
+    for tree in snapshot["trees"].values():
+        tree.label = "from the store"
+    entry.write_bytes(pickle.dumps(snapshot))
+    _, second = _loaders(generation=("test", 13))
+    assert _tree(second, ["seed=3"])["label"] == "from the store"
+
+
+def test_a_file_edited_between_two_processes_is_read_again(stored, tmp_path):
+    conf = tmp_path / "conf"
+    (conf / "experiment").mkdir(parents=True)
+    mine = conf / "experiment" / "mine.yaml"
+    overrides = [f"hydra.searchpath=[file://{conf}]", "experiment=mine"]
+    mine.write_text("# @package _global_\nlabel: first\n")
+    _, first = _loaders(generation=("test", 14))
+    assert _tree(first, overrides)["label"] == "first"
+    mine.write_text("# @package _global_\nlabel: other\n")  # the same size: its bytes, not its size, tell
+    _, second = _loaders(generation=("test", 15))
+    assert _tree(second, overrides)["label"] == "other"
+    assert len(list(stored.glob("composition-*.pickle"))) == 2
+
+
+def test_a_damaged_entry_is_composed_again_and_rewritten(stored):
+    hydra_loader, first = _loaders(generation=("test", 16))
+    _tree(first, [])
+    (entry,) = stored.glob("composition-*.pickle")
+    entry.write_bytes(b"not a pickle")
+    _, second = _loaders(generation=("test", 17))
+    assert _tree(second, ["seed=2"]) == _tree(hydra_loader, ["seed=2"])
+    assert pickle.loads(entry.read_bytes())["format"] == composition_store.FORMAT
+
+
+def test_no_cache_neither_reads_nor_writes_compositions(stored, monkeypatch):
+    monkeypatch.setenv("MVSIM_NO_CACHE", "1")
+    _, loader = _loaders(generation=("test", 18))
+    _tree(loader, [])
+    assert not stored.exists() or not list(stored.glob("composition-*"))
+
+
+def test_two_mvsim_processes_print_the_same_config_composed_and_stored(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k != "MVSIM_NO_CACHE"} | {"MVSIM_CACHE_DIR": str(tmp_path / "cache")}
+    runs = [subprocess.run([str(MVSIM), "--cfg", "all", "camera=microscope"], capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300) for _ in range(2)]
+    assert [r.returncode for r in runs] == [0, 0], runs[0].stderr
+    assert list((tmp_path / "cache").glob("composition-*.pickle"))
+    assert {p.name.split("-")[0] for p in (tmp_path / "cache").glob("*.pickle")} == {"composition", "schema"}
+    plain = subprocess.run([str(MVSIM), "--no-cache", "--cfg", "all", "camera=microscope"], capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300)
+    assert runs[0].stdout == runs[1].stdout == plain.stdout
+    # The schema read back types the values as the one built: a bad value is refused in the same words.
+    bad = [subprocess.run([str(MVSIM), *flag, "--cfg", "job", "camera.noise_std=loud"], capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300)
+           for flag in ([], ["--no-cache"])]
+    assert bad[0].returncode == bad[1].returncode == 2 and bad[0].stderr == bad[1].stderr and "noise_std" in bad[0].stderr
+
+
+def test_a_searched_folder_too_large_to_hash_is_not_kept(stored, tmp_path, monkeypatch):
+    monkeypatch.setattr(composition_store, "MAX_ENTRIES", 3)
+    for i in range(5):
+        (tmp_path / "conf" / f"d{i}").mkdir(parents=True)
+    hydra_loader, loader = _loaders(generation=("test", 19))
+    mine = [f"hydra.searchpath=[file://{tmp_path / 'conf'}]", "seed=4"]
+    assert _tree(loader, mine) == _tree(hydra_loader, mine)
+    assert not list(stored.glob("composition-*"))
+
+
+def test_the_schema_is_read_back_as_it_was_built(stored):
+    from mvsim.schema.run import Config
+
+    built = composition_store.schema(lambda: OmegaConf.structured(Config))
+    assert len(list(stored.glob("schema-*.pickle"))) == 1
+    again = composition_store.schema(lambda: pytest.fail("built again although stored"))
+    assert OmegaConf.get_type(again) is Config and OmegaConf.to_yaml(again) == OmegaConf.to_yaml(built)

@@ -16,8 +16,10 @@ loader with two things kept between compositions, each per process:
 Everything else (the overrides, the ``hydra`` node, the checks) is Hydra's
 code, run every time. The caches belong to one multirun (``generation``): a
 file edited between two sweeps run by one process is read again.
-``tests/test_composition.py`` checks that the result equals Hydra's on mixed
-override lists composed one after another.
+Both are also kept on disk for the next process (:mod:`mvsim.runner.composition_store`,
+keyed by the bytes of every file Hydra could read). ``tests/test_composition.py``
+checks that the result equals Hydra's on mixed override lists composed one after
+another, from memory and from disk.
 :func:`install` makes the running Hydra use it (mvsim's sweep callback does,
 at the start of a multirun).
 """
@@ -34,6 +36,8 @@ from typing import Any, Iterator
 from hydra._internal.config_loader_impl import ConfigLoaderImpl
 from hydra._internal.config_repository import CachingConfigRepository
 from hydra.core.override_parser.overrides_parser import OverridesParser
+
+from mvsim.runner import composition_store
 
 _LIMIT = 64  # trees kept; a sweep over more choices of groups composes the rest afresh
 _GENERATIONS = itertools.count()
@@ -62,8 +66,11 @@ class _Repository(CachingConfigRepository):
     """
 
     merging = False
+    stored: str | None = None  # its entry in the cache folder (composition_store), None: not kept on disk
+    new = False  # it loaded a file or merged a tree that its stored entry lacks
 
     def load_config(self, config_path: str):
+        self.new |= f"config_path={config_path}" not in self.cache
         loaded = super().load_config(config_path)
         return copy.deepcopy(loaded) if self.merging else loaded
 
@@ -82,10 +89,22 @@ class CachingConfigLoader(ConfigLoaderImpl):
     def __init__(self, config_search_path, generation: tuple):
         super().__init__(config_search_path=config_search_path)
         self.generation = generation
+        self._repo: _Repository | None = None  # the repository of the composition under way
 
     def _load_configuration_impl(self, *args, **kwargs):
         with _LOCK:
-            return super()._load_configuration_impl(*args, **kwargs)
+            self._repo = None
+            try:
+                cfg = super()._load_configuration_impl(*args, **kwargs)
+                repo = self._repo
+            finally:
+                self._repo = None  # not pickled with the loader to a sweep's workers
+            if repo is not None and repo.new and repo.stored is not None:
+                # What this composition read or merged afresh, for the next process.
+                trees = {k[1]: t for k, t in _cache(self.generation)["trees"].items() if k[0] == id(repo)}
+                composition_store.save(repo.stored, dict(repo.cache), trees)
+                repo.new = False
+            return cfg
 
     def _search_key(self, config_name: str | None, overrides: list[str]) -> tuple:
         # hydra.searchpath (from the command line or the primary config, relative to the working
@@ -102,8 +121,25 @@ class CachingConfigLoader(ConfigLoaderImpl):
             # As Hydra does it (it reads the primary config's hydra.searchpath), into a repository that is kept.
             repo = _Repository(self.repository)
             self._process_config_searchpath(config_name, parsed, repo)
+            self._restore(repo, key)
             repositories[key] = repo
+        self._repo = repo
         return parsed, repo
+
+    def _restore(self, repo: _Repository, key: tuple) -> None:
+        """Fill a new repository (and its trees) with what an earlier process stored for the same files."""
+        repo.stored = composition_store.key_of(key, repo.get_sources())
+        snapshot = composition_store.load(repo.stored)
+        if snapshot is None:
+            repo.new = True
+            return
+        for path, loaded in snapshot["files"].items():
+            repo.cache.setdefault(path, loaded)
+        trees = _cache(self.generation)["trees"]
+        for defaults, tree in snapshot["trees"].items():
+            if len(trees) < _LIMIT:
+                trees.setdefault((id(repo), defaults), tree)
+        repo.new = False
 
     def _compose_config_from_defaults_list(self, defaults, repo):
         trees = _cache(self.generation)["trees"]
@@ -118,6 +154,7 @@ class CachingConfigLoader(ConfigLoaderImpl):
                 repo.merging = False
             if len(trees) < _LIMIT:
                 trees[key] = copy.deepcopy(tree)
+                repo.new = True
             return tree
         # Hydra sets flags on the tree and applies the overrides to it: a copy each time.
         return copy.deepcopy(tree)

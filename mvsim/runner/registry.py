@@ -7,6 +7,7 @@ import secrets
 from hydra.core.config_store import ConfigStore
 from omegaconf import OmegaConf
 
+from mvsim.runner import composition_store
 from mvsim.schema.run import Config
 
 
@@ -19,7 +20,8 @@ def register_configs() -> None:
     if not OmegaConf.has_resolver("mvsim_uid"):
         OmegaConf.register_new_resolver("mvsim_uid", lambda: secrets.token_hex(3), use_cache=True)
     cs = ConfigStore.instance()
-    cs.store(name="mvsim_schema", node=Config)
+    # Built from the dataclasses, or read back as an earlier process built it from the same code.
+    cs.store(name="mvsim_schema", node=composition_store.schema(lambda: OmegaConf.structured(Config)))
     # Each group's schema is the whole schema's node (typed as its dataclass): building each
     # dataclass's node again cost 0.15 s of every command.
     tree = cs.load("mvsim_schema.yaml").node

@@ -1,0 +1,173 @@
+"""Hydra's loaded config files and merged trees, kept on disk between processes.
+
+Every ``mvsim`` process (and every sweep worker) composed its config from
+scratch: about 0.3 s of reading, parsing and merging YAML files before its
+first job. :class:`mvsim.runner.composition.CachingConfigLoader` keeps those
+within a process; this module keeps them for the next process, in the cache
+folder of :mod:`mvsim.data.cache`, under the sha256 of everything they were
+made from:
+
+- the content of every YAML file below each directory Hydra searches (mvsim's
+  ``conf``, Hydra's own, a user's ``--config-dir`` or ``hydra.searchpath``; a
+  folder of more than MAX_ENTRIES entries is not kept at all);
+- the schemas and launchers registered in Hydra's ConfigStore, by the source
+  of mvsim's modules, the versions of Hydra and OmegaConf and the files of
+  the installed Hydra plugins;
+- the search key the loader uses (the search path, the working directory, the
+  primary config's name).
+
+A changed byte in any of them is another key. An entry is a pickle of Hydra's
+own objects (OmegaConf nodes keep their types and flags that way; text would
+lose them), written to a unique name and renamed, so concurrent processes
+never read half of one. The schema's own node (what ``OmegaConf.structured``
+builds from mvsim's dataclasses) is kept the same way, keyed by mvsim's code. Like the rest of the cache it is the user's own
+folder. ``mvsim --no-cache`` (``MVSIM_NO_CACHE=1``) neither reads nor writes it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import os
+import pickle
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any, Callable
+
+from mvsim.data import cache
+
+KIND = "composition"
+FORMAT = 1  # bump when the snapshot's layout changes
+
+
+def _package_dir(module: str) -> list[Path]:
+    spec = importlib.util.find_spec(module)
+    return [Path(p) for p in (spec.submodule_search_locations or [])] if spec is not None else []
+
+
+MAX_ENTRIES = 5000  # files and folders walked below one searched folder; beyond it nothing is kept on disk
+_CONFIG_SUFFIXES = (".yaml", ".yml")
+
+
+class _TooLarge(Exception):
+    """A searched folder holds more than MAX_ENTRIES entries (a project's root with its outputs, say)."""
+
+
+def _hash_tree(h, root: Path, contents: bool) -> None:
+    """Below ``root``: each config file's relative path and bytes (``contents``), or each file's
+    relative path, size and mtime (installed code). Hidden folders are skipped, as Hydra never
+    reads a config group there."""
+    seen = 0
+    for dirpath, dirnames, filenames in os.walk(root):
+        dirnames[:] = sorted(d for d in dirnames if not d.startswith(".") and d != "__pycache__")
+        seen += len(dirnames) + len(filenames)
+        if seen > MAX_ENTRIES:
+            raise _TooLarge(root)
+        for name in sorted(filenames):
+            path = Path(dirpath) / name
+            if contents and not name.endswith(_CONFIG_SUFFIXES):
+                continue
+            h.update(str(path.relative_to(root)).encode() + b"\0")
+            if contents:
+                h.update(path.read_bytes())
+            else:
+                st = path.stat()
+                h.update(f"{st.st_size}:{st.st_mtime_ns}".encode())
+            h.update(b"\0")
+
+
+def _schema_digest(h) -> None:
+    import hydra
+    import omegaconf
+
+    h.update(f"hydra {hydra.__version__} omegaconf {omegaconf.__version__} mvsim {cache.code_version()}\n".encode())
+    for root in _package_dir("hydra_plugins"):
+        # Installed plugins register their launchers' structured configs: a new version is new files.
+        _hash_tree(h, root, contents=False)
+
+
+def key_of(search_key: tuple, sources: list) -> str | None:
+    """The entry's name for a loader's search key and its repository's sources; None when the cache is off."""
+    if cache.directory() is None:
+        return None
+    h = hashlib.sha256(f"{KIND} {FORMAT}\n{search_key!r}\n".encode())
+    try:
+        for source in sources:
+            scheme, path = source.scheme(), source.path
+            h.update(f"{scheme} {source.provider} {path}\n".encode())
+            if scheme == "file":
+                _hash_tree(h, Path(path), contents=True)
+            elif scheme == "pkg":
+                for root in _package_dir(path):
+                    _hash_tree(h, root, contents=True)
+            else:
+                _schema_digest(h)
+    except _TooLarge:
+        return None  # hashing it would cost more than composing
+    return f"{KIND}-{h.hexdigest()[:32]}"
+
+
+def _read(name: str) -> Any:
+    """What is stored under ``name``, or None."""
+    where = cache.directory()
+    if where is None:
+        return None
+    try:
+        data = (where / f"{name}.pickle").read_bytes()
+    except OSError:
+        return None  # not stored yet
+    try:
+        return pickle.loads(data)
+    except Exception:  # noqa: BLE001 - a damaged or foreign entry is a miss: made again and rewritten
+        return None
+
+
+def _write(name: str, value: Any) -> None:
+    """Store ``value`` under ``name``; a folder that cannot be written is skipped."""
+    where = cache.directory()
+    if where is None:
+        return
+    data = pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
+    tmp = None
+    try:
+        where.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=where, prefix=f".{name}.", suffix=".tmp")
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, where / f"{name}.pickle")
+    except OSError:
+        # A read-only or full disk: the next process makes it afresh.
+        if tmp is not None and os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def load(name: str | None) -> dict[str, Any] | None:
+    """The snapshot stored under ``name`` ({"files": {...}, "trees": {...}}), or None."""
+    snapshot = None if name is None else _read(name)
+    ok = isinstance(snapshot, dict) and snapshot.get("format") == FORMAT and isinstance(snapshot.get("files"), dict) and isinstance(snapshot.get("trees"), dict)
+    return snapshot if ok else None
+
+
+def save(name: str | None, files: dict[str, Any], trees: dict[tuple, Any]) -> None:
+    """Store a loader's files and trees under ``name``."""
+    if name is not None:
+        _write(name, {"format": FORMAT, "files": files, "trees": trees})
+
+
+def schema(build: Callable[[], Any]) -> Any:
+    """The schema's OmegaConf node: the one an earlier process built from this very code (0.02 s to
+    read), else ``build()`` (0.09 s: OmegaConf walks every dataclass), stored for the next process."""
+    if cache.directory() is None:
+        return build()
+    import omegaconf
+    from omegaconf import DictConfig
+
+    inputs = f"schema {FORMAT} omegaconf {omegaconf.__version__} python {sys.version} mvsim {cache.code_version()}"
+    name = f"schema-{hashlib.sha256(inputs.encode()).hexdigest()[:32]}"
+    node = _read(name)
+    if isinstance(node, DictConfig):
+        return node
+    node = build()
+    _write(name, node)
+    return node
