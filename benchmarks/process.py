@@ -60,12 +60,13 @@ print(json.dumps({"code": code, "total": total, "imports": imports, **spent}))
 """
 
 
-def one(overrides: list[str], cache_dir: Path, out: Path) -> dict:
-    env = {**os.environ, "MVSIM_CACHE_DIR": str(cache_dir)}
+def one(overrides: list[str], cache_dir: Path, out: Path, python: str = sys.executable, env: dict[str, str] | None = None) -> dict:
+    """One ``mvsim OVERRIDES`` process's parts, s of CPU (``python`` and ``env``: another commit's, for an A/B)."""
+    env = {**(os.environ if env is None else env), "MVSIM_CACHE_DIR": str(cache_dir)}
     env.pop("MVSIM_NO_CACHE", None)
     # Run from the cache's folder: ``python -c`` puts the working directory first on sys.path, and a
     # checkout there would shadow the code PYTHONPATH names (an A/B against another commit).
-    proc = subprocess.run([sys.executable, "-c", CHILD, *overrides, f"hydra.run.dir={out}", "overwrite=true"], capture_output=True, text=True, env=env, timeout=900,
+    proc = subprocess.run([python, "-c", CHILD, *overrides, f"hydra.run.dir={out}", "overwrite=true"], capture_output=True, text=True, env=env, timeout=900,
                           cwd=cache_dir.parent)
     line = proc.stdout.strip().splitlines()[-1]
     r = json.loads(line)

@@ -67,7 +67,7 @@ def test_concurrent_runs_share_one_entry(cache_on, tmp_path):
         assert p.returncode == 0, err
     entries = sorted(cache_on.iterdir())
     # The two results, and what the processes composed from (mvsim.runner.composition_store).
-    assert [e.name.split("-")[0] for e in entries] == ["calibration", "composition", "resolution", "schema"]
+    assert [e.name.split("-")[0] for e in entries] == ["calibration", "composition", "resolution", "schema", "tree"]
     for e in entries:
         if e.suffix == ".json":
             assert json.loads(e.read_text())["value"]  # whole entries, no temporary files left

@@ -130,11 +130,10 @@ def test_a_stored_composition_composes_what_hydra_composes(stored):
 def test_the_next_process_composes_from_the_stored_tree(stored):
     _, first = _loaders(generation=("test", 12))
     _tree(first, ["seed=3"])
-    (entry,) = stored.glob("composition-*.pickle")
-    snapshot = pickle.loads(entry.read_bytes())
-    for tree in snapshot["trees"].values():
-        tree.label = "from the store"
-    entry.write_bytes(pickle.dumps(snapshot))
+    (entry,) = stored.glob("tree-*.pickle")  # one defaults list, one tree
+    stored_tree = pickle.loads(entry.read_bytes())
+    stored_tree["tree"].label = "from the store"
+    entry.write_bytes(pickle.dumps(stored_tree))
     _, second = _loaders(generation=("test", 13))
     assert _tree(second, ["seed=3"])["label"] == "from the store"
 
@@ -175,7 +174,7 @@ def test_two_mvsim_processes_print_the_same_config_composed_and_stored(tmp_path)
     runs = [subprocess.run([str(MVSIM), "--cfg", "all", "camera=microscope"], capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300) for _ in range(2)]
     assert [r.returncode for r in runs] == [0, 0], runs[0].stderr
     assert list((tmp_path / "cache").glob("composition-*.pickle"))
-    assert {p.name.split("-")[0] for p in (tmp_path / "cache").glob("*.pickle")} == {"composition", "schema"}
+    assert {p.name.split("-")[0] for p in (tmp_path / "cache").glob("*.pickle")} == {"composition", "schema", "tree"}
     plain = subprocess.run([str(MVSIM), "--no-cache", "--cfg", "all", "camera=microscope"], capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300)
     assert runs[0].stdout == runs[1].stdout == plain.stdout
     # The schema read back types the values as the one built: a bad value is refused in the same words.
@@ -201,3 +200,18 @@ def test_the_schema_is_read_back_as_it_was_built(stored):
     assert len(list(stored.glob("schema-*.pickle"))) == 1
     again = composition_store.schema(lambda: pytest.fail("built again although stored"))
     assert OmegaConf.get_type(again) is Config and OmegaConf.to_yaml(again) == OmegaConf.to_yaml(built)
+
+
+def test_a_process_reads_only_the_trees_it_composes(stored, monkeypatch):
+    """A sweep over many group choices merges many trees: one stored snapshot of them all cost every
+    later process 0.6 s to read (64 trees, 3 MB). Each tree is an entry of its own."""
+    _, first = _loaders(generation=("test", 20))
+    for overrides in SEQUENCE:
+        _tree(first, overrides)
+    assert len(list(stored.glob("tree-*.pickle"))) >= 6
+    read = []
+    real = composition_store._read
+    monkeypatch.setattr(composition_store, "_read", lambda name: read.append(name) or real(name))
+    _, second = _loaders(generation=("test", 21))
+    _tree(second, ["seed=8"])
+    assert sum(name.startswith("tree-") for name in read) == 1

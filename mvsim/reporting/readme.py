@@ -275,7 +275,7 @@ def speed_targets(report: Path, benchmarks: Path) -> str | None:
         r = json.loads(path.read_text())
         row("`mvsim-reproduce` <= 3 min wall on 2 cores", "mvsim-reproduce", f"{r['wall_s'] / 60:.1f} min ({r['runs']} runs)", r["wall_s"] <= 180)
         if "paper_wall_s" in r:
-            row("the paper's own experiments <= 45 s", "mvsim-reproduce", f"{r['paper_wall_s']:.0f} s ({r['paper_runs']} runs)", r["paper_wall_s"] <= 45)
+            row("the paper's own experiments <= 45 s", "mvsim-reproduce", f"{r['paper_wall_s']:.1f} s ({r['paper_runs']} runs)", r["paper_wall_s"] <= 45)
         row("the report <= 10 s", "mvsim-reproduce", f"{r['report_wall_s']:.0f} s", r["report_wall_s"] <= 10)
     t = _json(benchmarks, "tests")
     if t:
@@ -305,6 +305,9 @@ def against(report: Path, benchmarks: Path) -> str | None:
     m = a["median"]
     rows = [[f"{label}, real-time factor (process CPU)", f"{m[n]['earlier']:.1f}x", f"{m[n]['this']:.1f}x", f"{m[n]['this'] / m[n]['earlier']:.2f}x"]
             for n, label in (("default", "default episode"), ("microscope", "`camera=microscope` episode"), ("turned", "`gripper.angle=0.1` episode"))]
+    if "process" in m:
+        p = m["process"]
+        rows.append(["one default `mvsim` process beyond its episode (cache warm), CPU", f"{p['earlier']:.2f} s", f"{p['this']:.2f} s", f"{p['this'] - p['earlier']:+.2f} s"])
     e, t = m["paper"]["earlier"], m["paper"]["this"]
     rows.append(["the paper's own experiments (`mvsim-reproduce --only`), wall", f"{e['paper_wall_s']:.0f} s", f"{t['paper_wall_s']:.0f} s", f"{e['paper_wall_s'] / t['paper_wall_s']:.2f}x faster"])
     rows.append(["... the CPU time of that reproduction", f"{e['cpu_s']:.0f} s", f"{t['cpu_s']:.0f} s", f"{t['cpu_s'] / e['cpu_s'] - 1:+.0%}"])

@@ -67,7 +67,7 @@ class _Repository(CachingConfigRepository):
 
     merging = False
     stored: str | None = None  # its entry in the cache folder (composition_store), None: not kept on disk
-    new = False  # it loaded a file or merged a tree that its stored entry lacks
+    new = False  # it loaded a file that its stored entry lacks
 
     def load_config(self, config_path: str):
         self.new |= f"config_path={config_path}" not in self.cache
@@ -100,9 +100,8 @@ class CachingConfigLoader(ConfigLoaderImpl):
             finally:
                 self._repo = None  # not pickled with the loader to a sweep's workers
             if repo is not None and repo.new and repo.stored is not None:
-                # What this composition read or merged afresh, for the next process.
-                trees = {k[1]: t for k, t in _cache(self.generation)["trees"].items() if k[0] == id(repo)}
-                composition_store.save(repo.stored, dict(repo.cache), trees)
+                # The files this composition read afresh, for the next process.
+                composition_store.save_files(repo.stored, dict(repo.cache))
                 repo.new = False
             return cfg
 
@@ -129,16 +128,12 @@ class CachingConfigLoader(ConfigLoaderImpl):
     def _restore(self, repo: _Repository, key: tuple) -> None:
         """Fill a new repository (and its trees) with what an earlier process stored for the same files."""
         repo.stored = composition_store.key_of(key, repo.get_sources())
-        snapshot = composition_store.load(repo.stored)
-        if snapshot is None:
+        files = composition_store.load_files(repo.stored)
+        if files is None:
             repo.new = True
             return
-        for path, loaded in snapshot["files"].items():
+        for path, loaded in files.items():
             repo.cache.setdefault(path, loaded)
-        trees = _cache(self.generation)["trees"]
-        for defaults, tree in snapshot["trees"].items():
-            if len(trees) < _LIMIT:
-                trees.setdefault((id(repo), defaults), tree)
         repo.new = False
 
     def _compose_config_from_defaults_list(self, defaults, repo):
@@ -147,14 +142,18 @@ class CachingConfigLoader(ConfigLoaderImpl):
         key = (id(repo), tuple((d.config_path, d.parent, d.package, d.is_self) for d in defaults))
         tree = trees.get(key)
         if tree is None:
+            tree = composition_store.load_tree(repo.stored, key[1])
+            if tree is not None and len(trees) < _LIMIT:
+                trees[key] = tree
+        if tree is None:
             repo.merging = True
             try:
                 tree = super()._compose_config_from_defaults_list(defaults, repo)
             finally:
                 repo.merging = False
+            composition_store.save_tree(repo.stored, key[1], tree)
             if len(trees) < _LIMIT:
                 trees[key] = copy.deepcopy(tree)
-                repo.new = True
             return tree
         # Hydra sets flags on the tree and applies the overrides to it: a copy each time.
         return copy.deepcopy(tree)

@@ -4,8 +4,10 @@ Every ``mvsim`` process (and every sweep worker) composed its config from
 scratch: about 0.3 s of reading, parsing and merging YAML files before its
 first job. :class:`mvsim.runner.composition.CachingConfigLoader` keeps those
 within a process; this module keeps them for the next process, in the cache
-folder of :mod:`mvsim.data.cache`, under the sha256 of everything they were
-made from:
+folder of :mod:`mvsim.data.cache`: the files a loader loaded as one entry, and
+each merged tree as an entry of its own (a sweep over many group choices
+merges many trees, and a process reads only those it composes). An entry's
+name is the sha256 of everything it was made from:
 
 - the content of every YAML file below each directory Hydra searches (mvsim's
   ``conf``, Hydra's own, a user's ``--config-dir`` or ``hydra.searchpath``; a
@@ -142,17 +144,35 @@ def _write(name: str, value: Any) -> None:
             os.unlink(tmp)
 
 
-def load(name: str | None) -> dict[str, Any] | None:
-    """The snapshot stored under ``name`` ({"files": {...}, "trees": {...}}), or None."""
-    snapshot = None if name is None else _read(name)
-    ok = isinstance(snapshot, dict) and snapshot.get("format") == FORMAT and isinstance(snapshot.get("files"), dict) and isinstance(snapshot.get("trees"), dict)
-    return snapshot if ok else None
+def load_files(name: str | None) -> dict[str, Any] | None:
+    """The config files a loader of entry ``name`` loaded, by Hydra's cache key, or None."""
+    entry = None if name is None else _read(name)
+    ok = isinstance(entry, dict) and entry.get("format") == FORMAT and isinstance(entry.get("files"), dict)
+    return entry["files"] if ok else None
 
 
-def save(name: str | None, files: dict[str, Any], trees: dict[tuple, Any]) -> None:
-    """Store a loader's files and trees under ``name``."""
+def save_files(name: str | None, files: dict[str, Any]) -> None:
+    """Store the config files a loader of entry ``name`` has loaded."""
     if name is not None:
-        _write(name, {"format": FORMAT, "files": files, "trees": trees})
+        _write(name, {"format": FORMAT, "files": files})
+
+
+def _tree_name(name: str, defaults: tuple) -> str:
+    # One entry per merged tree: a process reads only the trees its compositions need.
+    return f"tree-{hashlib.sha256(f'{name} {defaults!r}'.encode()).hexdigest()[:32]}"
+
+
+def load_tree(name: str | None, defaults: tuple) -> Any:
+    """The tree merged for ``defaults`` (a defaults list, as the loader keys it) under entry ``name``, or None."""
+    entry = None if name is None else _read(_tree_name(name, defaults))
+    ok = isinstance(entry, dict) and entry.get("format") == FORMAT and entry.get("defaults") == defaults
+    return entry["tree"] if ok else None
+
+
+def save_tree(name: str | None, defaults: tuple, tree: Any) -> None:
+    """Store the tree merged for ``defaults`` under entry ``name``."""
+    if name is not None:
+        _write(_tree_name(name, defaults), {"format": FORMAT, "defaults": defaults, "tree": tree})
 
 
 def schema(build: Callable[[], Any]) -> Any:
