@@ -215,3 +215,61 @@ def test_a_process_reads_only_the_trees_it_composes(stored, monkeypatch):
     _, second = _loaders(generation=("test", 21))
     _tree(second, ["seed=8"])
     assert sum(name.startswith("tree-") for name in read) == 1
+
+
+@pytest.mark.parametrize("where", ["linked", ".hidden"])
+def test_a_file_in_a_linked_or_hidden_folder_edited_is_read_again(stored, tmp_path, where):
+    """A review found both kept stale: the hash walked neither symlinks nor hidden folders, and Hydra reads both."""
+    conf, shared = tmp_path / "conf", tmp_path / "shared"
+    (conf / "experiment").mkdir(parents=True)
+    shared.mkdir()
+    if where == "linked":
+        (conf / "linked").symlink_to(shared, target_is_directory=True)
+    else:
+        shared = conf / ".hidden"
+        shared.mkdir()
+    (conf / "experiment" / "mine.yaml").write_text(f"# @package _global_\ndefaults:\n  - /{where}/common\n  - _self_\n")
+    (shared / "common.yaml").write_text("# @package _global_\nlabel: first\n")
+    hydra_loader, first = _loaders(generation=("test", 30 if where == "linked" else 32))
+    overrides = [f"hydra.searchpath=[file://{conf}]", "experiment=mine"]
+    assert _tree(first, overrides)["label"] == "first"
+    (shared / "common.yaml").write_text("# @package _global_\nlabel: other\n")
+    _, second = _loaders(generation=("test", 31 if where == "linked" else 33))
+    assert _tree(second, overrides) == _tree(hydra_loader, overrides) and _tree(second, overrides)["label"] == "other"
+
+
+def test_a_file_that_cannot_be_read_leaves_the_composition_to_hydra(stored, tmp_path):
+    """An editor's dangling lock file beside a config: Hydra composes; hashing it failed the command."""
+    conf = tmp_path / "conf"
+    (conf / "experiment").mkdir(parents=True)
+    (conf / "experiment" / "mine.yaml").write_text("# @package _global_\nseed: 9\n")
+    (conf / "experiment" / ".#mine.yaml").symlink_to("user@host.1:1")
+    hydra_loader, loader = _loaders(generation=("test", 34))
+    overrides = [f"hydra.searchpath=[file://{conf}]", "experiment=mine"]
+    assert _tree(loader, overrides) == _tree(hydra_loader, overrides)
+    assert not list(stored.glob("composition-*"))
+
+
+def test_a_file_edited_within_one_multirun_is_not_kept_under_its_old_bytes(stored, tmp_path):
+    conf = tmp_path / "conf"
+    (conf / "experiment").mkdir(parents=True)
+    a, b = conf / "experiment" / "a.yaml", conf / "experiment" / "b.yaml"
+    a.write_text("# @package _global_\nlabel: a\n")
+    b.write_text("# @package _global_\nlabel: b-original\n")
+    search = f"hydra.searchpath=[file://{conf}]"
+    hydra_loader, first = _loaders(generation=("test", 35))
+    _tree(first, [search, "experiment=a"])
+    b.write_text("# @package _global_\nlabel: b-edited-mid-sweep\n")
+    assert _tree(first, [search, "experiment=b"])["label"] == "b-edited-mid-sweep"
+    b.write_text("# @package _global_\nlabel: b-original\n")
+    _, second = _loaders(generation=("test", 36))
+    assert _tree(second, [search, "experiment=b"]) == _tree(hydra_loader, [search, "experiment=b"])
+
+
+def test_a_folder_others_can_write_is_not_read(stored):
+    """Reading a pickle runs code: a cache folder shared with others keeps no compositions."""
+    stored.mkdir(parents=True)
+    stored.chmod(0o777)
+    _, loader = _loaders(generation=("test", 37))
+    _tree(loader, [])
+    assert not list(stored.glob("*.pickle"))

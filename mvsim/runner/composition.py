@@ -31,6 +31,7 @@ import copy
 import itertools
 import os
 import threading
+import warnings
 from typing import Any, Iterator
 
 from hydra._internal.config_loader_impl import ConfigLoaderImpl
@@ -67,6 +68,7 @@ class _Repository(CachingConfigRepository):
 
     merging = False
     stored: str | None = None  # its entry in the cache folder (composition_store), None: not kept on disk
+    search_key: tuple = ()  # the loader's key it was made for
     new = False  # it loaded a file that its stored entry lacks
 
     def load_config(self, config_path: str):
@@ -99,11 +101,22 @@ class CachingConfigLoader(ConfigLoaderImpl):
                 repo = self._repo
             finally:
                 self._repo = None  # not pickled with the loader to a sweep's workers
-            if repo is not None and repo.new and repo.stored is not None:
+            if repo is not None and repo.new and self._still(repo):
                 # The files this composition read afresh, for the next process.
                 composition_store.save_files(repo.stored, dict(repo.cache))
                 repo.new = False
             return cfg
+
+    def _still(self, repo: _Repository) -> bool:
+        """Whether the files are still those ``repo``'s entry is named after. The name was made when
+        the repository was, before the files it then loaded were read: a file edited since (in a
+        sweep, between two compositions) would be kept under the name of its old bytes. Such a
+        repository keeps nothing more on disk."""
+        if repo.stored is None:
+            return False
+        if composition_store.key_of(repo.search_key, repo.get_sources()) != repo.stored:
+            repo.stored = None
+        return repo.stored is not None
 
     def _search_key(self, config_name: str | None, overrides: list[str]) -> tuple:
         # hydra.searchpath (from the command line or the primary config, relative to the working
@@ -127,6 +140,7 @@ class CachingConfigLoader(ConfigLoaderImpl):
 
     def _restore(self, repo: _Repository, key: tuple) -> None:
         """Fill a new repository (and its trees) with what an earlier process stored for the same files."""
+        repo.search_key = key
         repo.stored = composition_store.key_of(key, repo.get_sources())
         files = composition_store.load_files(repo.stored)
         if files is None:
@@ -142,16 +156,27 @@ class CachingConfigLoader(ConfigLoaderImpl):
         key = (id(repo), tuple((d.config_path, d.parent, d.package, d.is_self) for d in defaults))
         tree = trees.get(key)
         if tree is None:
-            tree = composition_store.load_tree(repo.stored, key[1])
-            if tree is not None and len(trees) < _LIMIT:
-                trees[key] = tree
+            stored = composition_store.load_tree(repo.stored, key[1])
+            if stored is not None:
+                tree, warned = stored
+                for message, category in warned:
+                    # What Hydra said while merging it (a deprecation, say), said again as it would be.
+                    warnings.warn(message, category, stacklevel=2)
+                if len(trees) < _LIMIT:
+                    trees[key] = tree
         if tree is None:
             repo.merging = True
             try:
-                tree = super()._compose_config_from_defaults_list(defaults, repo)
+                with warnings.catch_warnings(record=True) as caught:
+                    warnings.simplefilter("always")
+                    tree = super()._compose_config_from_defaults_list(defaults, repo)
             finally:
                 repo.merging = False
-            composition_store.save_tree(repo.stored, key[1], tree)
+            warned = [(str(w.message), w.category) for w in caught]
+            for message, category in warned:
+                warnings.warn(message, category, stacklevel=2)
+            if self._still(repo):
+                composition_store.save_tree(repo.stored, key[1], tree, warned)
             if len(trees) < _LIMIT:
                 trees[key] = copy.deepcopy(tree)
             return tree

@@ -21,9 +21,11 @@ name is the sha256 of everything it was made from:
 A changed byte in any of them is another key. An entry is a pickle of Hydra's
 own objects (OmegaConf nodes keep their types and flags that way; text would
 lose them), written to a unique name and renamed, so concurrent processes
-never read half of one. The schema's own node (what ``OmegaConf.structured``
-builds from mvsim's dataclasses) is kept the same way, keyed by mvsim's code. Like the rest of the cache it is the user's own
-folder. ``mvsim --no-cache`` (``MVSIM_NO_CACHE=1``) neither reads nor writes it.
+never read half of one. Since reading a pickle runs code, entries are read and
+written only in a folder of this user's own that nobody else can write to. The
+schema's own node (what ``OmegaConf.structured`` builds from mvsim's
+dataclasses) is kept the same way, keyed by mvsim's code. ``mvsim --no-cache``
+(``MVSIM_NO_CACHE=1``) neither reads nor writes them.
 """
 
 from __future__ import annotations
@@ -40,7 +42,7 @@ from typing import Any, Callable
 from mvsim.data import cache
 
 KIND = "composition"
-FORMAT = 1  # bump when the snapshot's layout changes
+FORMAT = 2  # bump when an entry's layout changes
 
 
 def _package_dir(module: str) -> list[Path]:
@@ -57,15 +59,15 @@ class _TooLarge(Exception):
 
 
 def _hash_tree(h, root: Path, contents: bool) -> None:
-    """Below ``root``: each config file's relative path and bytes (``contents``), or each file's
-    relative path, size and mtime (installed code). Hidden folders are skipped, as Hydra never
-    reads a config group there."""
+    """Below ``root`` (symlinks followed, hidden folders too: Hydra reads both): each config file's
+    relative path and bytes (``contents``), or each file's relative path, size and mtime (installed
+    code, its ``__pycache__`` left out)."""
     seen = 0
-    for dirpath, dirnames, filenames in os.walk(root):
-        dirnames[:] = sorted(d for d in dirnames if not d.startswith(".") and d != "__pycache__")
+    for dirpath, dirnames, filenames in os.walk(root, followlinks=True):
+        dirnames[:] = sorted(d for d in dirnames if contents or d != "__pycache__")
         seen += len(dirnames) + len(filenames)
         if seen > MAX_ENTRIES:
-            raise _TooLarge(root)
+            raise _TooLarge(root)  # also what stops a symlink loop
         for name in sorted(filenames):
             path = Path(dirpath) / name
             if contents and not name.endswith(_CONFIG_SUFFIXES):
@@ -84,9 +86,11 @@ def _schema_digest(h) -> None:
     import omegaconf
 
     h.update(f"hydra {hydra.__version__} omegaconf {omegaconf.__version__} mvsim {cache.code_version()}\n".encode())
-    for root in _package_dir("hydra_plugins"):
-        # Installed plugins register their launchers' structured configs: a new version is new files.
-        _hash_tree(h, root, contents=False)
+    # Plugins register their launchers' structured configs: a new version is new files. mvsim's own
+    # plugin is found by its name (an editable install maps it where a folder listing does not look).
+    for root in [*_package_dir("hydra_plugins"), *_package_dir("hydra_plugins.mvsim_launchers")]:
+        if root.is_dir():
+            _hash_tree(h, root, contents=False)
 
 
 def key_of(search_key: tuple, sources: list) -> str | None:
@@ -107,18 +111,44 @@ def key_of(search_key: tuple, sources: list) -> str | None:
                 _schema_digest(h)
     except _TooLarge:
         return None  # hashing it would cost more than composing
+    except (OSError, ImportError, ValueError):
+        # A file that cannot be read (a dangling editor lock file, say) or a searched package that
+        # is not installed: Hydra composes without them (it warns), so the composition is not kept.
+        return None
     return f"{KIND}-{h.hexdigest()[:32]}"
+
+
+def _trusted(path: Path) -> bool:
+    """``path`` belongs to this user and nobody else can write it: a pickle runs code when read,
+    so entries are read only where no one else could have put them (a cache folder shared by a
+    team keeps its JSON entries and composes afresh)."""
+    try:
+        st = path.stat()
+    except OSError:
+        return False
+    return st.st_uid == os.getuid() and not st.st_mode & 0o022
+
+
+def _folder() -> Path | None:
+    """The cache folder when it is this user's own, else None (nothing read or written)."""
+    where = cache.directory()
+    if where is None or (where.exists() and not _trusted(where)):
+        return None
+    return where
 
 
 def _read(name: str) -> Any:
     """What is stored under ``name``, or None."""
-    where = cache.directory()
+    where = _folder()
     if where is None:
         return None
+    path = where / f"{name}.pickle"
+    if not _trusted(path):
+        return None  # not stored yet, or not by this user
     try:
-        data = (where / f"{name}.pickle").read_bytes()
+        data = path.read_bytes()
     except OSError:
-        return None  # not stored yet
+        return None
     try:
         return pickle.loads(data)
     except Exception:  # noqa: BLE001 - a damaged or foreign entry is a miss: made again and rewritten
@@ -127,10 +157,13 @@ def _read(name: str) -> Any:
 
 def _write(name: str, value: Any) -> None:
     """Store ``value`` under ``name``; a folder that cannot be written is skipped."""
-    where = cache.directory()
+    where = _folder()
     if where is None:
         return
-    data = pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
+    try:
+        data = pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
+    except (pickle.PicklingError, TypeError, AttributeError):
+        return  # something in it cannot be kept: the next process composes afresh
     tmp = None
     try:
         where.mkdir(parents=True, exist_ok=True)
@@ -162,23 +195,26 @@ def _tree_name(name: str, defaults: tuple) -> str:
     return f"tree-{hashlib.sha256(f'{name} {defaults!r}'.encode()).hexdigest()[:32]}"
 
 
-def load_tree(name: str | None, defaults: tuple) -> Any:
-    """The tree merged for ``defaults`` (a defaults list, as the loader keys it) under entry ``name``, or None."""
+def load_tree(name: str | None, defaults: tuple) -> tuple[Any, list] | None:
+    """(the tree merged for ``defaults``, a defaults list as the loader keys it, under entry ``name``;
+    the warnings Hydra gave while merging it, as (message, category)), or None."""
     entry = None if name is None else _read(_tree_name(name, defaults))
-    ok = isinstance(entry, dict) and entry.get("format") == FORMAT and entry.get("defaults") == defaults
-    return entry["tree"] if ok else None
+    ok = isinstance(entry, dict) and entry.get("format") == FORMAT and entry.get("defaults") == defaults and isinstance(entry.get("warnings"), list)
+    return (entry["tree"], entry["warnings"]) if ok else None
 
 
-def save_tree(name: str | None, defaults: tuple, tree: Any) -> None:
-    """Store the tree merged for ``defaults`` under entry ``name``."""
+def save_tree(name: str | None, defaults: tuple, tree: Any, warned: list) -> None:
+    """Store the tree merged for ``defaults`` under entry ``name``, with the warnings its merge gave."""
     if name is not None:
-        _write(_tree_name(name, defaults), {"format": FORMAT, "defaults": defaults, "tree": tree})
+        _write(_tree_name(name, defaults), {"format": FORMAT, "defaults": defaults, "tree": tree, "warnings": warned})
 
 
 def schema(build: Callable[[], Any]) -> Any:
     """The schema's OmegaConf node: the one an earlier process built from this very code (0.02 s to
     read), else ``build()`` (0.09 s: OmegaConf walks every dataclass), stored for the next process."""
-    if cache.directory() is None:
+    if _folder() is None or "--no-cache" in sys.argv[1:]:
+        # The schema is registered when the runner is imported, before ``mvsim --no-cache``'s
+        # command line is read (mvsim.runner.cli): the flag is looked for here too.
         return build()
     import omegaconf
     from omegaconf import DictConfig

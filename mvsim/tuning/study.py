@@ -19,6 +19,7 @@ import logging
 import multiprocessing
 import os
 import signal
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterator
@@ -97,12 +98,28 @@ def _initialise(plan: Plan) -> None:
         os.replace(part, db)
 
 
+def _create(plan: Plan, attempts: int = 3) -> optuna.Study:
+    """``optuna.create_study``, again when another process wrote the storage's schema at the same
+    moment (a reader that made study.db before the tuner did: the second writer of the schema's
+    version fails with an IntegrityError, and the schema is then there)."""
+    import sqlalchemy.exc
+
+    for attempt in range(attempts):
+        try:
+            return optuna.create_study(study_name=plan.name, storage=plan.storage, direction="minimize", load_if_exists=True,
+                                       sampler=sampler(plan, plan.seed))
+        except sqlalchemy.exc.IntegrityError:
+            if attempt == attempts - 1:
+                raise
+            time.sleep(0.2)
+    raise AssertionError("unreachable")
+
+
 def open_study(plan: Plan) -> optuna.Study:
     """Create or load the study; fail the trials a killed process left running."""
     plan.directory.mkdir(parents=True, exist_ok=True)
     _initialise(plan)
-    study = optuna.create_study(study_name=plan.name, storage=plan.storage, direction="minimize", load_if_exists=True,
-                                sampler=sampler(plan, plan.seed))
+    study = _create(plan)
     if not study.trials and plan.start:
         # The first trial is the presets' own gains: the best the study reports is never worse than them.
         study.enqueue_trial(plan.start)
