@@ -159,9 +159,7 @@ class CachingConfigLoader(ConfigLoaderImpl):
             stored = composition_store.load_tree(repo.stored, key[1])
             if stored is not None:
                 tree, warned = stored
-                for message, category in warned:
-                    # What Hydra said while merging it (a deprecation, say), said again as it would be.
-                    warnings.warn(message, category, stacklevel=2)
+                _say(warned)
                 if len(trees) < _LIMIT:
                     trees[key] = tree
         if tree is None:
@@ -173,8 +171,7 @@ class CachingConfigLoader(ConfigLoaderImpl):
             finally:
                 repo.merging = False
             warned = [(str(w.message), w.category) for w in caught]
-            for message, category in warned:
-                warnings.warn(message, category, stacklevel=2)
+            _say(warned)
             if self._still(repo):
                 composition_store.save_tree(repo.stored, key[1], tree, warned)
             if len(trees) < _LIMIT:
@@ -182,6 +179,13 @@ class CachingConfigLoader(ConfigLoaderImpl):
             return tree
         # Hydra sets flags on the tree and applies the overrides to it: a copy each time.
         return copy.deepcopy(tree)
+
+
+def _say(warned: list) -> None:
+    """Raise the warnings Hydra gave while merging a tree (a deprecation, say), as it gave them:
+    again for a tree read from disk, and once more for one merged under ``catch_warnings``."""
+    for message, category in warned:
+        warnings.warn(message, category, stacklevel=3)
 
 
 def install() -> None:

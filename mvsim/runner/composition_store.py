@@ -35,11 +35,10 @@ import importlib.util
 import os
 import pickle
 import sys
-import tempfile
 from pathlib import Path
 from typing import Any, Callable
 
-from mvsim.data import cache
+from mvsim.data import cache, runio
 
 KIND = "composition"
 FORMAT = 2  # bump when an entry's layout changes
@@ -164,17 +163,11 @@ def _write(name: str, value: Any) -> None:
         data = pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
     except (pickle.PicklingError, TypeError, AttributeError):
         return  # something in it cannot be kept: the next process composes afresh
-    tmp = None
     try:
         where.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=where, prefix=f".{name}.", suffix=".tmp")
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.replace(tmp, where / f"{name}.pickle")
+        runio.write_bytes_atomic(where / f"{name}.pickle", data)
     except OSError:
-        # A read-only or full disk: the next process makes it afresh.
-        if tmp is not None and os.path.exists(tmp):
-            os.unlink(tmp)
+        return  # a read-only or full disk: the next process makes it afresh
 
 
 def load_files(name: str | None) -> dict[str, Any] | None:

@@ -104,15 +104,15 @@ def _create(plan: Plan, attempts: int = 3) -> optuna.Study:
     version fails with an IntegrityError, and the schema is then there)."""
     import sqlalchemy.exc
 
-    for attempt in range(attempts):
+    def create() -> optuna.Study:
+        return optuna.create_study(study_name=plan.name, storage=plan.storage, direction="minimize", load_if_exists=True, sampler=sampler(plan, plan.seed))
+
+    for _ in range(attempts - 1):
         try:
-            return optuna.create_study(study_name=plan.name, storage=plan.storage, direction="minimize", load_if_exists=True,
-                                       sampler=sampler(plan, plan.seed))
+            return create()
         except sqlalchemy.exc.IntegrityError:
-            if attempt == attempts - 1:
-                raise
             time.sleep(0.2)
-    raise AssertionError("unreachable")
+    return create()
 
 
 def open_study(plan: Plan) -> optuna.Study:
